@@ -84,6 +84,18 @@ def state_change(prev: np.ndarray, cur: np.ndarray) -> float:
     return float((d[live] / scale[live]).max()) if np.any(live) else 0.0
 
 
+def steady_settings(model, cycles: int | None = None, step_deg: float | None = None,
+                    tolerance: float | None = None,
+                    solver: SolverSettings | None = None) -> dict[str, Any]:
+    """The settings record of a :func:`run_steady` run of ``model`` (the ``settings`` of its
+    :class:`RunResult`), known before the run: what a saved result must match to be reused."""
+    h_angle = np.radians(step_deg) if step_deg is not None else model.run.step
+    s = solver or SolverSettings(rho_inf=model.run.rho_inf, rtol=1e-6)
+    return {"step_deg": float(np.degrees(h_angle)),
+            "tolerance": tolerance if tolerance is not None else model.run.steady_tolerance,
+            "solver": asdict(s), "cycles_max": cycles or model.run.cycles}
+
+
 def run_steady(
     engine: EngineSystem,
     cycles: int | None = None,
@@ -177,8 +189,7 @@ def run_steady(
             channels=_stack(samples), converged=converged, cycles=state["cycle"],
             change=list(state["changes"]), wall_time=el,
             steps_per_second=state["cycle"] * steps_per_cycle / max(el, 1e-9),
-            settings={"step_deg": float(np.degrees(h_angle)), "tolerance": tol,
-                      "solver": asdict(s), "cycles_max": n_cycles},
+            settings=steady_settings(m, n_cycles, step_deg, tol, s),
         )
 
     try:
