@@ -32,16 +32,39 @@ def run(
                                       "800rpm:2600rpm (a time history instead of a "
                                       "steady state)."),
     ramp_rate: str = typer.Option("500rpm/s", help="Ramp rate of --run-up, e.g. 300rpm/s."),
+    speeds: str | None = typer.Option(None, "--speeds", help="Speed sweep: START:STOP:STEP "
+                                      "with a unit (STOP included), e.g. 800:2600:100rpm, or "
+                                      "a list 1200rpm,1800rpm; one steady run per speed on "
+                                      "Dask, joined into --out (resumes from OUT.parts/)."),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address "
+                                         "tcp://HOST:PORT for --speeds (default: a local "
+                                         "cluster on all cores)."),
+    workers: int | None = typer.Option(None, "--workers", help="Worker processes of the "
+                                       "local cluster for --speeds (default: all cores)."),
+    overwrite: bool = typer.Option(False, "--overwrite", help="With --speeds: replace an "
+                                   "--out file that holds another model's results."),
 ) -> None:
-    """Run the engine at a steady speed until the cycle-to-cycle change is small (or over
-    a speed ramp with --run-up)."""
+    """Run the engine at a steady speed until the cycle-to-cycle change is small (over a
+    speed ramp with --run-up, or at many speeds with --speeds)."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from vengine.build import build_engine
+    from vengine.errors import VengineInputError
     from vengine.run import RunFailure, run_steady
 
+    given = [n for n, v in (("--speed", speed), ("--speeds", speeds), ("--run-up", run_up))
+             if v is not None]
+    if len(given) > 1:
+        raise VengineInputError(f"{' and '.join(given)} exclude each other: give one")
+    if speeds is None and (scheduler is not None or workers is not None or overwrite):
+        raise VengineInputError("--scheduler, --workers and --overwrite apply to --speeds")
     if run_up is not None:
         _run_up(model, run_up, ramp_rate, step, out)
+        return
+    if speeds is not None:
+        failed = _sweep(model, speeds, cycles, step, out, scheduler, workers, overwrite)
+        if failed:
+            raise typer.Exit(code=3)
         return
     m = _model(model, speed)
     engine = build_engine(m)
@@ -105,6 +128,47 @@ def _run_up(model: Path, spec: str, rate: str, step: str | None, out: Path) -> N
     if failure is not None:
         typer.echo(f"solver error: {failure}", err=True)
         raise typer.Exit(code=3)
+
+
+def _sweep(model: Path, spec: str, cycles: int | None, step: str | None, out: Path,
+           scheduler: str | None, workers: int | None, overwrite: bool) -> int:
+    """``--speeds``: the sweep with a progress bar and a summary; returns the failed count."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    from vengine.sweep import parse_speeds, run_sweep
+
+    ws = parse_speeds(spec, "--speeds")
+    step_deg = None if step is None else float(to_si(step, "rad", "--step") * 57.29577951308232)
+    cols = (TextColumn("[bold]speed sweep"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("running {task.fields[running]}, failed {task.fields[failed]}"),
+            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
+    with Progress(*cols, transient=False) as bar:
+        task = bar.add_task("sweep", total=len(ws), running=0, failed=0)
+
+        def progress(p):
+            bar.update(task, completed=p.done, running=p.running, failed=p.failed)
+            if p.last and "failed" in p.last:
+                bar.console.print(f"[red]{p.last}")
+
+        res = run_sweep(model, ws, cycles=cycles, step_deg=step_deg, out=out,
+                        scheduler=scheduler, n_workers=workers, progress=progress,
+                        overwrite=overwrite)
+    for note in res.notes:
+        typer.echo(note)
+    conv = sum(p.converged for p in res.points)
+    typer.echo(f"\n{len(res.points)} speeds ({res.n_tasks} run on {res.n_workers} workers, "
+               f"{len(res.points) - res.n_tasks} reused from {res.parts}): {conv} converged, "
+               f"{len(res.failed)} failed; wall time {res.wall_time:.1f} s. Results: {res.path}")
+    for p in res.failed:
+        typer.echo(f"failed at {p.speed_rpm:g} rpm: {p.error}", err=True)
+    return len(res.failed)
 
 
 def _write(engine, res, out: Path, failure, speed_rpm: float | None = None,
