@@ -105,12 +105,15 @@ def balancing_polar_figure(result: BalanceResult, title: str | None = None) -> F
     fig = _figure((10.0, 5.0))
     axes = [fig.add_subplot(1, 2, i + 1, projection="polar") for i in range(2)]
     markers = {"x": "s", "y": "o", "z": "^"}
+    # rounding noise (1e-12 N m where a layout cancels) is not drawn
+    tiny = 1e-9 * max(float(np.abs(result.force).max(initial=0.0)),
+                      float(np.abs(result.moment).max(initial=0.0)))
     for ax, vec, what in ((axes[0], result.force, "free force [N]"),
                           (axes[1], result.moment, "free moment [N m]")):
         for i, k in enumerate(result.orders):
             for j, axis in enumerate("xyz"):
                 v = complex(vec[i, j])
-                if abs(v) == 0.0:
+                if abs(v) <= tiny:
                     continue
                 ax.plot([0.0, np.angle(v)], [0.0, abs(v)], lw=1.0, color=f"C{i % 10}")
                 ax.plot([np.angle(v)], [abs(v)], markers[axis], color=f"C{i % 10}",
