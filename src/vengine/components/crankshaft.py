@@ -9,19 +9,33 @@ node about x is zero in the frame": ``q* = P q``, ``P`` an orthonormal basis of 
 space of that row. The frame angle θ(t) is the reference node's absolute rotation
 (flywheel at the dynamometer's speed).
 
-Equations (rows ``q``, ``w`` of this component)::
+Equations (rows ``q``, ``w`` of this component; floating frame of reference spinning at
+Ω about x, Shabana, *Dynamics of Multibody Systems*, 3rd ed., §5.3–5.5, with the
+integrals of :class:`vengine.flex.body.RotationIntegrals` projected on ``q``)::
 
     q̇ − w = 0
-    M̃ ẇ + C̃ w + K̃ q + b Ω̇ − Σ Q_connectors = 0,   b = Pᵀ M* r_x
+    M̃ ẇ + C̃ w + K̃ q + b Ω̇ + Ω G w + (Ω̇ A − Ω² K_Ω) q − Ω² c − Σ Q_connectors = 0
 
-``r_x`` is the rigid rotation about x in ``q*`` (least squares on the interface rows), so
-``b Ω̇`` is the inertia coupling of the frame's angular acceleration with the elastic
-coordinates (linearised kinetic energy ``½ (Ω r_x + q̇*)ᵀ M* (Ω r_x + q̇*)``). ``C̃`` is
-modal damping with ratio ``damping_ratio`` on every elastic mode.
+from Lagrange's equations of the kinetic energy (``q̇ = w``)::
 
-Not yet included (stated limits): the centrifugal stiffening/softening and Coriolis
-(gyroscopic) terms of the rotating frame, which need mass-distribution matrices that the
-reduced-body file does not hold yet.
+    T = ½ J(q) Ω² + Ω bᵀw + Ω wᵀA q + ½ wᵀM̃ w,   J(q) = J₀ + 2 cᵀq + qᵀK_Ω q
+
+``b`` couples the frame's angular acceleration with the elastic coordinates, ``c`` is the
+centrifugal load of the undeformed mass distribution (the rotating unbalance of throws,
+web ends and counterweights that loads the main bearings), ``−Ω² K_Ω`` the spin softening,
+``G = A − Aᵀ`` the Coriolis/gyroscopic matrix (translations and the nodal polar
+inertia), ``Ω̇ A`` the Euler term. ``C̃`` is modal damping with ratio ``damping_ratio`` on
+every elastic mode. ``rotating_frame_terms = False`` drops ``c``, ``A``, ``K_Ω`` (the
+equations before issue 4: only ``b`` and ``J₀``), for comparison. Not included:
+centrifugal stiffening (geometric stiffness of the centrifugal pre-stress, second order
+in the deformation). Free frame (governor mode): θ, Ω are states with the frame row
+``θ̇ − Ω = 0``, ``d/dt ∂T/∂Ω − Q_θ = 0``, i.e.::
+
+    J(q) Ω̇ + 2 Ω (c + K_Ω q)·w + bᵀẇ + ẇᵀA q + wᵀA w − Q_θ = 0
+
+Ports see the exact rotating kinematics ``p = R(θ)(x_N + T_N q)`` (centripetal, Coriolis
+and Euler accelerations of a pin included), so the con-rods' inertia is consistent with
+this; the crank's own mass appears only through ``T`` (no double counting).
 
 Ports. :class:`CrankNode` gives connectors the absolute position, velocity and
 acceleration of an interface node in the engine frame, their Jacobians with respect to
@@ -47,7 +61,8 @@ class FlexibleCrankshaft:
 
     def __init__(self, name: str, body: ReducedBody, rotation: Rotation | None,
                  reference_node: int, max_frequency_hz: float = 3000.0,
-                 damping_ratio: float = 0.01, initial_speed: float = 0.0):
+                 damping_ratio: float = 0.01, initial_speed: float = 0.0,
+                 rotating_frame_terms: bool = True):
         if body.rigid_removed:
             raise VengineInputError(
                 f"crankshaft {name!r}: the reduced body must keep its rigid-body modes "
@@ -79,8 +94,32 @@ class FlexibleCrankshaft:
             t = np.cross([1.0, 0.0, 0.0], self._coords[n])
             u[i] = t[comp - 1] if comp <= 3 else (1.0 if comp == 4 else 0.0)
         r_x, *_ = np.linalg.lstsq(Phi, u, rcond=None)
-        self.b = P.T @ M @ r_x
-        self.J_axis = float(r_x @ M @ r_x)  # rigid inertia about the crank axis
+        self.rotating_frame_terms = bool(rotating_frame_terms)
+        n = P.shape[1]
+        rot = body.rotation
+        if rot is not None:  # integrals of the full model (vengine.flex.body)
+            self.b = P.T @ rot.b[keep]
+            self.J_axis = float(rot.J)
+        else:  # format-1 body: from the reduced mass (exact when r_x is in span Φ*)
+            self.b = P.T @ M @ r_x
+            self.J_axis = float(r_x @ M @ r_x)  # rigid inertia about the crank axis
+        if self.rotating_frame_terms:
+            if rot is None:
+                raise VengineInputError(
+                    f"crankshaft {name!r}: the reduced body {body.name!r} has no rotating-"
+                    "frame integrals (reduced-body format 1); reduce it again with this "
+                    "vengine, or set crankshaft.rotating_frame_terms = false")
+            kk = np.ix_(keep, keep)
+            self.c = P.T @ rot.c[keep]
+            self.A = P.T @ (rot.A[kk] + rot.A_polar[kk]) @ P
+            K_om = P.T @ (rot.K[kk] + rot.K_polar[kk]) @ P
+            self.K_om = 0.5 * (K_om + K_om.T)
+        else:
+            self.c = np.zeros(n)
+            self.A = np.zeros((n, n))
+            self.K_om = np.zeros((n, n))
+        self.G = self.A - self.A.T
+        self.A_sym = self.A + self.A.T
         self.free = rotation is None
         self.initial_speed = float(initial_speed)
         self.C = self._modal_damping(damping_ratio)
@@ -135,18 +174,37 @@ class FlexibleCrankshaft:
                 0.0 if ydot is None else float(ydot[self.iom]))
 
     def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
-        """Residual rows (module docstring); the Jacobian of these rows is constant
-        (:meth:`constant_jacobian`)."""
+        """Residual rows (module docstring). The state-independent part of the Jacobian is
+        in :meth:`constant_jacobian`; the rotating-frame terms (speed-dependent) here."""
         iq, iw = self.iq, self.iw
-        q, w = y[iq], y[iw]
-        _, _, alpha = self.frame(t, y, ydot)
+        q, w, wd = y[iq], y[iw], ydot[iw]
+        _, om, alpha = self.frame(t, y, ydot)
         F[iq] += ydot[iq] - w
-        F[iw] += self.M @ ydot[iw] + self.C @ w + self.K @ q + self.b * alpha
+        Aq = self.A @ q
+        Kq = self.K_om @ q
+        F[iw] += (self.M @ wd + self.C @ w + self.K @ q + self.b * alpha
+                  + om * (self.G @ w) + alpha * Aq - om * om * (Kq + self.c))
+        if self.rotating_frame_terms:
+            Jy[np.ix_(iw, iq)] += alpha * self.A - om * om * self.K_om
+            Jy[np.ix_(iw, iw)] += om * self.G
         if self.free:
-            # θ' − Ω = 0;  J Ω' + bᵀ w' − Σ torques = 0  (kinetic energy ½(Ω r + q̇)ᵀM(Ω r + q̇))
+            # θ' − Ω = 0;  d/dt ∂T/∂Ω − Q_θ = 0 (module docstring)
             ith, iom = self.ith, self.iom
             F[ith] += ydot[ith] - y[iom]
-            F[iom] += self.J_axis * ydot[iom] + self.b @ ydot[iw]
+            cK = self.c + Kq
+            Jq = self.J_axis + 2.0 * float(self.c @ q) + float(q @ Kq)
+            F[iom] += (Jq * alpha + 2.0 * om * float(cK @ w) + self.b @ wd
+                       + float(wd @ Aq) + float(w @ self.A @ w))
+            if self.rotating_frame_terms:
+                Jyd[iom, iom] += Jq - self.J_axis
+                Jy[iom, iom] += 2.0 * float(cK @ w)
+                Jy[iom, iq] += (2.0 * alpha * cK + 2.0 * om * (self.K_om @ w)
+                                + self.A.T @ wd)
+                Jy[iom, iw] += 2.0 * om * cK + self.A_sym @ w
+                Jyd[iom, iw] += Aq
+                # w rows: ∂/∂Ω and ∂/∂Ω̇
+                Jy[iw, iom] += self.G @ w - 2.0 * om * cK
+                Jyd[iw, iom] += Aq
 
     def constant_jacobian(self, Jy, Jyd) -> None:
         iq, iw = self.iq, self.iw
@@ -180,11 +238,14 @@ class FlexibleCrankshaft:
         return CrankNode(self, int(node_id))
 
     def energy(self, t: float, y: np.ndarray) -> float:
-        """Kinetic ``½(Ω r + q̇)ᵀM(Ω r + q̇)`` + elastic energy of the crank (free run)."""
+        """Kinetic energy ``T`` of the module docstring + elastic ``½ qᵀK̃q`` (free run:
+        with θ a state, ``T`` is homogeneous quadratic in (Ω, w), so ``T + V`` is the
+        conserved Hamiltonian)."""
         q, w = y[self.iq], y[self.iw]
         om = self.frame(t, y, None)[1]
-        return 0.5 * float(w @ self.M @ w + q @ self.K @ q + self.J_axis * om * om) \
-            + om * float(self.b @ w)
+        Jq = self.J_axis + 2.0 * float(self.c @ q) + float(q @ self.K_om @ q)
+        return 0.5 * float(w @ self.M @ w + q @ self.K @ q + Jq * om * om) \
+            + om * float(self.b @ w + w @ self.A @ q)
 
 
 class CrankNode:
@@ -301,6 +362,27 @@ class CrankNode:
                             np.ascontiguousarray(wrench, dtype=float),
                             D_pos @ A + D_vel @ Bq + D_acc @ Cq, D_vel @ Bw + D_acc @ Cw,
                             D_acc @ Cwd)
+        if c.free:
+            w = np.asarray(wrench, dtype=float)
+            self._geometric(y, [(self.x0, self.T, w[:3]), (np.zeros(3), self.Rot, w[3:])],
+                            Jy)
+
+    def _geometric(self, y, parts, Jy) -> None:
+        """Free frame: the change of the port map with the state, ``(∂Aᵀ/∂g) f``. For a
+        point ``R(θ)(x0 + T q)`` loaded by ``f``: ``Q_θ = (R S r)·f``, ``Q_q = (R T)ᵀ f``,
+        so ``∂Q_θ/∂θ = (R S S r)·f``, ``∂Q_θ/∂q = ∂Q_q/∂θ = (R S T)ᵀ f`` (residual −Q)."""
+        c = self.crank
+        R = rot_x(float(y[c.ith]))
+        RS = R @ SKEW_X
+        RSS = RS @ SKEW_X
+        q = y[c.iq]
+        g_tt, g_tq = 0.0, np.zeros(c.n)
+        for x0, T, f in parts:
+            g_tt += float((RSS @ (x0 + T @ q)) @ f)
+            g_tq += (RS @ T).T @ f
+        Jy[c.iom, c.ith] -= g_tt
+        Jy[c.iom, c.iq] -= g_tq
+        Jy[c.iw, c.ith] -= g_tq
 
     def angle(self, t: float, y: np.ndarray, ydot: np.ndarray) -> tuple[float, float, float]:
         """Absolute rotation about x, its rate and acceleration."""
@@ -312,8 +394,9 @@ class CrankNode:
         """Add force ``f`` (engine frame, on the crank at this node) and its Jacobian.
 
         ``dfdp``, ``dfdpd``, ``dfdpdd``: 3×3 derivatives of f with respect to the node's
-        absolute position, velocity and acceleration. Geometric terms from the change of
-        R(θ)ᵀ with the state are zero here (θ is imposed). Generalised force
+        absolute position, velocity and acceleration. Free frame: the geometric terms
+        from the change of the map with θ and q are added (:meth:`_geometric`). Generalised
+        force
         ``Q = (R T)ᵀ f``; ``kin``: the node's :meth:`kinematics` at this state if the caller
         has it already. The scatter into the global arrays is compiled
         (:func:`vengine.components._kernels.scatter_generalised`).
@@ -326,6 +409,8 @@ class CrankNode:
         scatter_generalised(F, Jy, Jyd, c.iq_ext, c.iw_ext, np.ascontiguousarray(A.T), f,
                             dfdp @ A + dfdpd @ Bq + dfdpdd @ Cq, dfdpd @ Bw + dfdpdd @ Cw,
                             dfdpdd @ Cwd)
+        if c.free:
+            self._geometric(y, [(self.x0, self.T, np.asarray(f, dtype=float))], Jy)
 
     def torque_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(rows, q-columns, lever) of a torque about x at this node: the node's absolute

@@ -16,6 +16,10 @@ Partition ``u = (u_B, u_I)`` into interface (boundary) and interior DOF.
   and ``K_GEN q_R = 0``. They are separated by solving eq 5 in the ``M_GEN``-orthogonal
   complement of ``q_R``, so the six rigid modes come out as exact zeros and can be
   dropped when the reference frame carries the large motion.
+- Rotating frame (:class:`vengine.flex.body.RotationIntegrals`): the mass-distribution
+  integrals ``Φ*ᵀ M r_x``, ``Φ*ᵀ Ãᵀ M r_x``, ``Φ*ᵀ M Ã Φ*``, ``Φ*ᵀ Ãᵀ M Ã Φ*`` of a spin
+  about the model x axis, from the full ``M``, the full basis ``Φ* = Φ N`` and the node
+  coordinates (:func:`rotation_integrals`).
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ import scipy.sparse as sp
 
 from vengine import __version__
 from vengine.errors import VengineInputError
-from vengine.flex.body import Recovery, ReducedBody
+from vengine.flex.body import Recovery, ReducedBody, RotationIntegrals
 from vengine.flex.linalg import SOLVERS, eigs_shift_invert, factorize
 from vengine.flex.model import FEModel, model_rigid_modes, node_index, rigid_body_modes
 
@@ -208,7 +212,57 @@ def craig_bampton(model: FEModel, interface_nodes: np.ndarray, settings: CBSetti
         interface_coords=model.node_coords(inodes), interface_dof_node=model.dof_node[B],
         interface_dof_comp=model.dof_comp[B], interface_modes=Nk[:len(B)],
         rigid_mass=R.T @ (model.M @ R), recovery=recovery,
-        damping={"type": "modal", "ratio": settings.damping_ratio}, provenance=prov)
+        damping={"type": "modal", "ratio": settings.damping_ratio}, provenance=prov,
+        rotation=rotation_integrals(model, _phi_rows(np.arange(model.n_dof), B, I, Psi,
+                                                     phi, model.n_dof) @ Nk))
+
+
+def spin_operator(model: FEModel) -> sp.csr_matrix:
+    """``Ã``: ``x̂ × (·)`` on every node's translation (1–3) and rotation (4–6) triplet,
+    ``(Ã u)_y = −u_z``, ``(Ã u)_z = u_y`` (x rows zero); a triplet with a DOF missing
+    from the model contributes nothing to the missing row."""
+    key = {(int(n), int(c)): i for i, (n, c) in
+           enumerate(zip(model.dof_node, model.dof_comp, strict=True))}
+    rows, cols, vals = [], [], []
+    for (n, c), i in key.items():
+        if c in (2, 5) and (n, c + 1) in key:  # y row takes −z
+            rows.append(i)
+            cols.append(key[(n, c + 1)])
+            vals.append(-1.0)
+        if c in (3, 6) and (n, c - 1) in key:  # z row takes +y
+            rows.append(i)
+            cols.append(key[(n, c - 1)])
+            vals.append(1.0)
+    return sp.csr_matrix((vals, (rows, cols)), shape=(model.n_dof, model.n_dof))
+
+
+def rotation_integrals(model: FEModel, Phi: np.ndarray) -> RotationIntegrals:
+    """Integrals of :class:`~vengine.flex.body.RotationIntegrals` for the full-model basis
+    ``Phi`` (n_dof × r, columns of ``q*``). The polar inertia ``h`` of a node is the x
+    rotation row of ``M r_x`` (a disc: ``J_p``; a journal element: its polar inertia)."""
+    M = model.M.tocsr()
+    A = spin_operator(model)
+    rx = model_rigid_modes(model)[:, 3]
+    Mrx = M @ rx
+    MPhi = M @ Phi
+    APhi = A @ Phi
+    n = model.n_dof
+    key = {(int(a), int(c)): i for i, (a, c) in
+           enumerate(zip(model.dof_node, model.dof_comp, strict=True))}
+    Ap, Kp = sp.lil_matrix((n, n)), sp.lil_matrix((n, n))
+    for (a, c), i in key.items():
+        if c != 4 or (a, 5) not in key or (a, 6) not in key:
+            continue
+        h, iy, iz = float(Mrx[i]), key[(a, 5)], key[(a, 6)]
+        # −½ Ω h (ψ_y ψ̇_z − ψ_z ψ̇_y) = Ω ψ̇ᵀ A_p ψ;  −½ Ω² h |ψ_⊥|² = ½ Ω² ψᵀ K_p ψ
+        Ap[iz, iy], Ap[iy, iz] = -0.5 * h, 0.5 * h
+        Kp[iy, iy], Kp[iz, iz] = -h, -h
+    Ap, Kp = Ap.tocsr(), Kp.tocsr()
+    K_om = APhi.T @ (M @ APhi)
+    return RotationIntegrals(
+        J=float(rx @ Mrx), b=Phi.T @ Mrx, c=APhi.T @ Mrx, A=MPhi.T @ APhi,
+        K=0.5 * (K_om + K_om.T), A_polar=Phi.T @ (Ap @ Phi),
+        K_polar=Phi.T @ (Kp @ Phi))
 
 
 def _phi_rows(rows: np.ndarray, B: np.ndarray, I: np.ndarray, Psi: np.ndarray,

@@ -1,6 +1,6 @@
 """HDF5 file of a reduced body: write atomically, read back without the source model.
 
-Layout (format ``vengine-reduced-body`` version 1; all arrays SI):
+Layout (format ``vengine-reduced-body`` version 2; all arrays SI):
 
     /                attrs: format, format_version, name, rigid_removed, provenance (JSON),
                             damping (JSON)
@@ -11,6 +11,13 @@ Layout (format ``vengine-reduced-body`` version 1; all arrays SI):
     /recovery        node_ids, coords, dof_node, dof_comp, displacement_modes,
                      velocity_modes (hard link to the same data: u̇ = Φ* q̇*),
                      stress_node, stress_component, stress_modes; attr stress_labels
+    /rotation        (version 2) integrals of a spin about the model x axis, in q*:
+                     J (scalar), b, c (r), A, K, A_polar, K_polar (r×r)
+                     (:class:`vengine.flex.body.RotationIntegrals`)
+
+Version-1 files (no ``/rotation``) are still read, with ``rotation = None``: a crankshaft
+run then refuses the rotating-frame terms with a message saying to reduce again (the
+full mass matrix they need is not in the file).
 
 The file is written to a temporary file in the destination folder and moved into place
 with ``os.replace`` so that readers never see a half-written body.
@@ -25,11 +32,12 @@ import h5py
 import numpy as np
 
 from vengine.errors import VengineFileError
-from vengine.flex.body import Recovery, ReducedBody
+from vengine.flex.body import Recovery, ReducedBody, RotationIntegrals
 from vengine.io import atomic_path
 
 FORMAT = "vengine-reduced-body"
-VERSION = 1
+VERSION = 2
+_ROT = ("b", "c", "A", "K", "A_polar", "K_polar")
 
 
 def write_body(body: ReducedBody, path: str | Path) -> Path:
@@ -63,6 +71,11 @@ def _fill(f: h5py.File, b: ReducedBody) -> None:
     g["stress_node"], g["stress_component"], g["stress_modes"] = (r.stress_node,
                                                                   r.stress_component, r.stress)
     g.attrs["stress_labels"] = json.dumps(list(r.stress_labels))
+    if b.rotation is not None:
+        g = f.create_group("rotation")
+        g["J"] = b.rotation.J
+        for k in _ROT:
+            g[k] = getattr(b.rotation, k)
 
 
 def read_body(path: str | Path) -> ReducedBody:
@@ -96,6 +109,10 @@ def _parse(f: h5py.File) -> ReducedBody:
                    stress_component=r["stress_component"][()],
                    stress_labels=tuple(json.loads(r.attrs["stress_labels"])),
                    stress=r["stress_modes"][()])
+    rot = None
+    if "rotation" in f:
+        g = f["rotation"]
+        rot = RotationIntegrals(J=float(g["J"][()]), **{k: g[k][()] for k in _ROT})
     return ReducedBody(
         name=str(f.attrs["name"]), M=a["M"], K=a["K"], frequencies_hz=a["frequencies_hz"],
         fixed_interface_hz=a["fixed_interface_hz"], K_gen=c["K_gen"], M_gen=c["M_gen"],
@@ -104,4 +121,5 @@ def _parse(f: h5py.File) -> ReducedBody:
         interface_coords=i["coords"], interface_dof_node=i["dof_node"],
         interface_dof_comp=i["dof_comp"], interface_modes=i["modes"],
         rigid_mass=f["rigid"]["mass_matrix"][()], recovery=rec,
-        damping=json.loads(f.attrs["damping"]), provenance=json.loads(f.attrs["provenance"]))
+        damping=json.loads(f.attrs["damping"]), provenance=json.loads(f.attrs["provenance"]),
+        rotation=rot)
