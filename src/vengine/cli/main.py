@@ -7,6 +7,7 @@ import typer
 from vengine import __version__
 from vengine.cli.bearing import app as bearing_app
 from vengine.cli.flex import app as flex_app
+from vengine.cli.report import report
 from vengine.cli.run import modes, run
 
 app = typer.Typer(
@@ -19,6 +20,7 @@ app.add_typer(bearing_app, name="bearing")
 app.add_typer(flex_app, name="flex")
 app.command(name="run")(run)
 app.command(name="modes")(modes)
+app.command(name="report")(report)
 
 
 def _version(value: bool) -> None:
