@@ -59,10 +59,21 @@ class DatabaseGrid:
     @classmethod
     def default(
         cls, n_eps: int = 30, eps_max: float = 0.97, n_gamma: int = 9, n_delta: int = 9,
-        tilt_max: float = 0.6,
+        tilt_max: float = 0.6, gamma_max: float | None = None, delta_max: float | None = None,
     ) -> DatabaseGrid:
+        """Uniform tilt grids on ``[−gamma_max, gamma_max]``, ``[−delta_max, delta_max]``
+        (both ``tilt_max`` unless given); the film stays open on the whole grid if
+        ``gamma_max² + delta_max² < 1`` (``|γ cos φ + δ sin φ| < 1``)."""
         check_range("eps_max", eps_max, 0.0, 0.995, low_open=True)
-        check_range("tilt_max", tilt_max, 0.0, 1.0 / np.sqrt(2.0), high_open=True)
+        gm = tilt_max if gamma_max is None else gamma_max
+        dm = tilt_max if delta_max is None else delta_max
+        if gamma_max is None and delta_max is None:
+            check_range("tilt_max", tilt_max, 0.0, 1.0 / np.sqrt(2.0), high_open=True)
+        check_range("gamma_max", gm, 0.0, 1.0, high_open=True)
+        check_range("delta_max", dm, 0.0, 1.0, high_open=True)
+        if gm**2 + dm**2 >= 1.0:
+            raise VengineInputError(f"gamma_max = {gm:g}, delta_max = {dm:g}: need "
+                                    "gamma_max² + delta_max² < 1 (the film closes)")
         if n_eps < 4:
             raise VengineInputError(f"n_eps = {n_eps}: need at least 4 points")
         for name, n in (("n_gamma", n_gamma), ("n_delta", n_delta)):
@@ -72,9 +83,28 @@ class DatabaseGrid:
                 )
         u = np.linspace(0.0, -np.log1p(-eps_max), n_eps)
         eps = -np.expm1(-u)
-        g = np.linspace(-tilt_max, tilt_max, n_gamma) if n_gamma > 1 else np.zeros(1)
-        d = np.linspace(-tilt_max, tilt_max, n_delta) if n_delta > 1 else np.zeros(1)
+        g = np.linspace(-gm, gm, n_gamma) if n_gamma > 1 else np.zeros(1)
+        d = np.linspace(-dm, dm, n_delta) if n_delta > 1 else np.zeros(1)
         return cls(tuple(eps), tuple(g), tuple(d))
+
+    @classmethod
+    def engine(cls) -> DatabaseGrid:
+        """Grid of the databases built on demand for engine runs (main and big-end
+        bearings, :func:`vengine.components.journal_bearing.cached_database`).
+
+        Crank bending tilts journals and pins by up to ~1 mrad (examples/inline6/
+        NOTES.md), mostly in the plane of the load, i.e. in γ, which carries the factor
+        1/(1−ε): at firing γ reaches 0.6–1 (γ = 1 is a closed edge film). So γ is
+        tabulated to 0.9 — the old ±0.15 steps up to 0.6, then 0.72, 0.82, 0.9 (the
+        tables steepen towards γ = 1; cubic interpolation error along γ ≤ 0.25 % of |Φ|
+        at ε = 0.5–0.93, B/D = 0.37, against direct solves) — and δ (no 1/(1−ε); seen
+        ≤ 0.3) to 0.4: 0.9² + 0.4² = 0.97 < 1, the film stays open on the whole grid.
+        ε: 30 points to 0.97 as :meth:`default`."""
+        base = cls.default()
+        half = (0.15, 0.30, 0.45, 0.60, 0.72, 0.82, 0.90)
+        g = tuple(-x for x in reversed(half)) + (0.0,) + half
+        d = tuple(np.linspace(-0.4, 0.4, 7))
+        return cls(base.eps, g, d)
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -138,8 +168,10 @@ def build_database(
         raise VengineInputError("database tables use boundary = 'cyclic' (seed 000 eq 27)")
     for r in width_ratios:
         check_range("width_ratio B/D", r, 0.0, None, low_open=True)
-    if max(abs(np.asarray(grid.gamma)).max(), abs(np.asarray(grid.delta)).max()) >= 1 / np.sqrt(2):
-        raise VengineInputError("tilt grid must keep |gamma|, |delta| < 1/sqrt(2)")
+    gm, dm = abs(np.asarray(grid.gamma)).max(), abs(np.asarray(grid.delta)).max()
+    if gm**2 + dm**2 >= 1.0:
+        raise VengineInputError(f"tilt grid |gamma| <= {gm:g}, |delta| <= {dm:g}: need "
+                                "gamma_max² + delta_max² < 1 (the film closes)")
     all_tasks, all_where = [], []
     for k, r in enumerate(width_ratios):
         tasks, where = _tasks(grid, float(r), s)

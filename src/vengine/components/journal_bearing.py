@@ -111,6 +111,7 @@ from vengine.bearing.impedance import (
 )
 from vengine.bearing.reynolds import ReynoldsSettings
 from vengine.bearing.tables import BearingTables
+from vengine.components._kernels import subtract_product
 from vengine.components.crankshaft import CrankNode
 from vengine.errors import VengineInputError
 from vengine.solver.generalized_alpha import SolverFailure, Trajectory
@@ -232,7 +233,9 @@ class JournalBearing:
 
     def _evaluate(self, t: float, y: np.ndarray, ydot: np.ndarray) -> np.ndarray:
         """Bearing state in ``self._state`` and kernel output (OUT_SIZE,)."""
-        zp, zdp = self.pin.pose(t, y, ydot)[:2]
+        pose = self.pin.pose(t, y, ydot)
+        self._pin_pose = pose
+        zp, zdp = pose[0], pose[1]
         wp = self.pin.angle(t, y, ydot)[1]
         if self.shell is None:
             dz, dzd, ws = zp, zdp, 0.0
@@ -273,7 +276,9 @@ class JournalBearing:
         Ds_pos = -D_pos  # ∂w_pin/∂z_shell
         Ds_vel = WJ @ (E_SPIN_SHELL - S_VEL)  # ∂w_pin/∂ż_shell
         self.shell.apply_wrench(t, y, ydot, -w, -Ds_pos, -Ds_vel, _ZERO6, F, Jy, Jyd)
-        mp, ms = port_maps(self.pin, t, y, ydot), port_maps(self.shell, t, y, ydot)
+        mp = (_crank_node_maps(self.pin, self._pin_pose) if isinstance(self.pin, CrankNode)
+              else port_maps(self.pin, t, y, ydot))
+        ms = port_maps(self.shell, t, y, ydot)
         _cross(mp, ms, Ds_pos, Ds_vel, Jy, Jyd)  # pin rows, shell columns
         _cross(ms, mp, -D_pos, -D_vel, Jy, Jyd)  # shell rows, pin columns
 
@@ -298,8 +303,10 @@ def cached_database(width_ratio: float, grid: DatabaseGrid | None = None,
                     folder: str | os.PathLike[str] | None = None) -> list[BearingTables]:
     """Tables for ``width_ratio`` built on demand and cached on disk (checksummed HDF5,
     re-read through :func:`load_database`) under ``folder`` (default
-    ``$VENGINE_CACHE`` or ``~/.cache/vengine``), keyed by B/D, grid and settings."""
-    grid = grid or DatabaseGrid.default()
+    ``$VENGINE_CACHE`` or ``~/.cache/vengine``), keyed by B/D, grid and settings.
+    Default grid: :meth:`DatabaseGrid.engine` (tilt γ to 0.9, δ to 0.4); a build takes
+    ~40 s per B/D on 2 cores."""
+    grid = grid or DatabaseGrid.engine()
     s = (settings or ReynoldsSettings()).validate()
     key = json.dumps([round(float(width_ratio), 12), asdict(grid), asdict(s)], sort_keys=True)
     digest = hashlib.sha256(key.encode()).hexdigest()[:16]
@@ -310,21 +317,43 @@ def cached_database(width_ratio: float, grid: DatabaseGrid | None = None,
     return load_database(path)
 
 
-def hydrodynamic_main_bearing(model, name: str, node: CrankNode) -> JournalBearing:
+def hydrodynamic_main_bearing(model, name: str, node: CrankNode,
+                              shell: Port | None = None) -> JournalBearing:
     """Main bearing of an engine model (``model.main_bearings`` hydrodynamic: geometry,
-    oil, database file or a cached database built on demand) on a crank journal node,
-    shell fixed to the ground (the rigid block comes later) centred on the crank axis."""
+    oil, database file or a cached database built on demand) on a crank journal node.
+    ``shell``: the block port at the journal's rest position (None: ground), bore centred
+    on the crank axis."""
     mb = model.main_bearings
     ratio = mb.width / mb.diameter
     tables = (load_database(model.path(mb.database)) if mb.database else
               cached_database(ratio))
     return JournalBearing.from_tables(name, node, tables, mb.diameter, mb.width,
-                                      mb.clearance, mb.oil.eta())
+                                      mb.clearance, mb.oil.eta(), shell=shell)
+
+
+def _crank_node_maps(node: CrankNode, pose: tuple) -> PortMaps:
+    """:func:`port_maps` of a CrankNode from a pose already evaluated at this state."""
+    c = node.crank
+    Zq, Zd_q = pose[3], pose[4]
+    n = Zq.shape[1]
+    dz, dzd = np.zeros((6, 2 * n)), np.empty((6, 2 * n))
+    dz[:, :n] = Zq
+    dzd[:, :n], dzd[:, n:] = Zd_q, Zq
+    cols = getattr(node, "_jb_cols", None)
+    if cols is None:
+        cols = node._jb_cols = np.concatenate([c.iq, c.iw]).astype(np.int64)
+        node._jb_rows = np.asarray(c.iw, dtype=np.int64)
+    return PortMaps(cols, dz, dzd, None, node._jb_rows, np.ascontiguousarray(Zq.T))
 
 
 def _cross(rows: PortMaps, cols: PortMaps, D_pos: np.ndarray, D_vel: np.ndarray,
            Jy: np.ndarray, Jyd: np.ndarray) -> None:
-    """Jacobian of the wrench on the ``rows`` port through the pose of the ``cols`` port."""
-    G = rows.G
-    Jy[np.ix_(rows.rows, cols.cols)] -= G @ (D_pos @ cols.dz_dy + D_vel @ cols.dzd_dy)
-    Jyd[np.ix_(rows.rows, cols.cols)] -= G @ (D_vel @ cols.dzd_dyd)
+    """Jacobian of the wrench on the ``rows`` port through the pose of the ``cols`` port
+    (``dzd_dyd = None``: zero)."""
+    G = np.ascontiguousarray(rows.G)
+    rr = np.asarray(rows.rows, dtype=np.int64)
+    cc = np.asarray(cols.cols, dtype=np.int64)
+    subtract_product(Jy, rr, cc, G,
+                     np.ascontiguousarray(D_pos @ cols.dz_dy + D_vel @ cols.dzd_dy))
+    if cols.dzd_dyd is not None and np.any(cols.dzd_dyd):
+        subtract_product(Jyd, rr, cc, G, np.ascontiguousarray(D_vel @ cols.dzd_dyd))
