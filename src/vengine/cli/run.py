@@ -43,6 +43,10 @@ def run(
                                        "local cluster for --speeds (default: all cores)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="With --speeds: replace an "
                                    "--out file that holds another model's results."),
+    report: bool = typer.Option(False, "--report", help="Then write the HTML/PNG report of "
+                                "the results (vengine report)."),
+    report_dir: Path | None = typer.Option(None, "--report-dir", help="Folder of --report "
+                                           "(default: OUT's name + _report; implies --report)."),
 ) -> None:
     """Run the engine at a steady speed until the cycle-to-cycle change is small (over a
     speed ramp with --run-up, or at many speeds with --speeds)."""
@@ -60,9 +64,11 @@ def run(
         raise VengineInputError("--scheduler, --workers and --overwrite apply to --speeds")
     if run_up is not None:
         _run_up(model, run_up, ramp_rate, step, out)
+        _report(out, report, report_dir, model)
         return
     if speeds is not None:
         failed = _sweep(model, speeds, cycles, step, out, scheduler, workers, overwrite)
+        _report(out, report, report_dir, model)
         if failed:
             raise typer.Exit(code=3)
         return
@@ -90,8 +96,20 @@ def run(
         bar.update(task, completed=n * 720.0 if failure is None else None)
     path = _write(engine, res, out, failure)
     _summary(engine, res, path, failure)
+    _report(path, report, report_dir, model)
     if failure is not None:
         raise typer.Exit(code=3)
+
+
+def _report(results: Path, wanted: bool, folder: Path | None, model: Path) -> None:
+    """``--report``: the report of the results just written (vengine.report)."""
+    if not wanted and folder is None:
+        return
+    from vengine.report.build import build_report
+
+    folder = folder or results.with_name(results.stem + "_report")
+    rep = build_report(results, folder, model_path=model)
+    typer.echo(f"report: {rep.html} ({len(rep.pngs)} PNG figures) in {rep.seconds:.1f} s")
 
 
 def _run_up(model: Path, spec: str, rate: str, step: str | None, out: Path) -> None:
