@@ -1,0 +1,93 @@
+"""Speed-sweep scaling benchmark (issue 5): the inline-6 example swept over a few speeds
+on a local Dask cluster of 1 worker and of 2 workers (one thread each), after warm-up
+(every worker has imported vengine and run once, so the numba cache is loaded).
+
+Prints the wall time of each sweep (median of ``--runs``; cluster start-up not included,
+printed apart) and the parallel efficiency T1 / (n T_n). Every timed sweep writes to a
+fresh folder, so nothing is resumed. On a machine shared with other work the times are
+noisy: the load average is printed with them.
+
+Usage: ``python benchmarks/sweep.py [--speeds 1400:2400:200rpm] [--cycles 4] [--step 1deg]
+[--runs 3] [--workers 1,2] [--model examples/inline6/engine.toml]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from vengine.model.engine import load_engine
+from vengine.results.dataset import settings_json
+from vengine.run import steady_settings
+from vengine.sweep import parse_speeds, run_point, run_sweep
+from vengine.units import to_si
+
+
+def bench(model: str, speeds: list[float], cycles: int, step_deg: float | None, runs: int,
+          n_workers: int) -> tuple[float, list[float], float]:
+    """(cluster start-up [s], wall times of the timed sweeps [s], warm-up [s])."""
+    from distributed import Client, LocalCluster
+
+    m = load_engine(model)
+    t0 = time.perf_counter()
+    cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    client = Client(cluster)
+    start = time.perf_counter() - t0
+    try:
+        t0 = time.perf_counter()
+        warm_settings = settings_json(steady_settings(m, 1, 5.0))
+        client.run(run_point, m.source, m.model_hash, speeds[0], 1, 5.0, warm_settings)
+        warm = time.perf_counter() - t0
+        times = []
+        for _ in range(runs):
+            with tempfile.TemporaryDirectory() as d:
+                t0 = time.perf_counter()
+                res = run_sweep(model, speeds, cycles=cycles, step_deg=step_deg,
+                                out=Path(d) / "sweep.nc", client=client)
+                times.append(time.perf_counter() - t0)
+                if res.failed:
+                    raise SystemExit(f"sweep failed: {[p.error for p in res.failed]}")
+        return start, times, warm
+    finally:
+        client.close()
+        cluster.close()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--model", default="examples/inline6/engine.toml")
+    ap.add_argument("--speeds", default="1400:2400:200rpm")
+    ap.add_argument("--cycles", type=int, default=4)
+    ap.add_argument("--step", default=None, help="crank-angle step (default: the model's)")
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--workers", default="1,2")
+    a = ap.parse_args()
+    speeds = parse_speeds(a.speeds)
+    step_deg = None if a.step is None else to_si(a.step, "rad", "--step") * 57.29577951308232
+    counts = [int(n) for n in a.workers.split(",")]
+    print(f"{len(speeds)} speeds ({a.speeds}), {a.cycles} cycles each, step "
+          f"{a.step or 'of the model'}; {os.cpu_count()} cores; {a.runs} timed runs each")
+    result = {}
+    for n in counts:
+        load0 = os.getloadavg()[0]
+        start, times, warm = bench(a.model, speeds, a.cycles, step_deg, a.runs, n)
+        result[n] = statistics.median(times)
+        each = ", ".join(f"{t:.2f}" for t in times)
+        print(f"{n} worker(s): median {result[n]:.2f} s (runs {each}); cluster start "
+              f"{start:.1f} s, warm-up {warm:.1f} s; load average "
+              f"{load0:.1f} -> {os.getloadavg()[0]:.1f}")
+    if 1 in result:
+        for n in counts:
+            if n > 1:
+                eff = result[1] / (n * result[n])
+                print(f"parallel efficiency on {n} workers: T1/({n} T{n}) = {eff:.1%}")
+
+
+if __name__ == "__main__":
+    main()
