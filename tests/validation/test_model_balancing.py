@@ -13,13 +13,10 @@
    runs on a rigid crank (rigid-body modes only), very stiff bearings and mounts, at
    imposed speed and constant gas pressure (approach of tests/validation/test_free_forces.py).
    The block then hardly moves and the mount forces and moments on it are minus the free
-   force and moment of the crank train, phase included. The model route (pistons and
-   rods) must give the same phasors, per order and axis.
-3. The crankshaft's own unbalance (``include_crankshaft=True``, from its FE mass matrix)
-   does **not** reach the mounts in a run yet: the crankshaft component has no
-   centrifugal terms in its rotating frame (stated limit of
-   :mod:`vengine.components.crankshaft`). Kept as a strict xfail, so that it turns
-   into a failure to look at when the component gains them.
+   force and moment of the crank train, phase included. The model route must give the
+   same phasors, per order and axis, with the crankshaft's own unbalance
+   (``include_crankshaft=True``, from its FE mass matrix; it reaches the mounts since
+   the crankshaft component has centrifugal terms in its rotating frame).
 """
 
 from __future__ import annotations
@@ -181,7 +178,7 @@ def _phasor(theta_deg, x, k):
 
 @pytest.mark.parametrize("order", [1, 2])
 def test_model_balancing_equals_mount_reactions(inline3_run, order):
-    th, force, moment, bal, _ = inline3_run
+    th, force, moment, _, bal = inline3_run
     f_run, m_run = _phasor(th, force, order), _phasor(th, moment, order)
     f_mod, m_mod = bal.at(order)
     f_scale = max(np.abs(f_mod).max(), F1)
@@ -211,12 +208,3 @@ def test_crank_unbalance_from_the_fe_mass_matrix(inline3_run):
     print(f"crank unbalance: F̂ = {np.round(f1, 1)} N; counterweights alone {s:.1f} N")
     assert f1[1].real == pytest.approx(-s, rel=1e-6) and abs(f1[1].imag) < 1e-6 * s
     assert f1[2] == pytest.approx(-1j * f1[1], rel=1e-12)
-
-
-@pytest.mark.xfail(strict=True, reason="crankshaft component: no centrifugal terms in its "
-                   "rotating frame, so the crank's own unbalance never loads the bearings")
-def test_crank_unbalance_reaches_the_mounts(inline3_run):
-    th, force, _, _, bal_crank = inline3_run
-    f_run = _phasor(th, force, 1)
-    f_mod = bal_crank.at(1)[0]
-    assert np.abs(f_run + f_mod).max() < 5e-3 * np.abs(f_mod).max()
