@@ -256,7 +256,7 @@ def concat_speeds(datasets: Sequence[xr.Dataset]) -> xr.Dataset:
     _check_grids(datasets)
     order = sorted(datasets, key=lambda d: float(d.speed.min()))
     out = xr.concat(order, dim="speed", data_vars="all", coords="minimal",
-                    compat="equals", join="outer", combine_attrs="drop")
+                    compat="equals", join="outer", combine_attrs="override")
     out.attrs = dict(datasets[0].attrs)
     out.attrs["created"] = datetime.now(UTC).isoformat(timespec="seconds")
     return out
