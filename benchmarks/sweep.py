@@ -36,7 +36,8 @@ def bench(model: str, speeds: list[float], cycles: int, step_deg: float | None, 
     m = load_engine(model)
     t0 = time.perf_counter()
     cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+                           dashboard_address=None, silence_logs=logging.ERROR,
+                           scheduler_kwargs={"dashboard_address": ":0"})
     client = Client(cluster)
     start = time.perf_counter() - t0
     try:

@@ -303,6 +303,10 @@ def _outcome(ds, status: str) -> PointResult:
                        wall_time=float(ds.run_wall_time.values[0]))
 
 
+# no dashboard; the scheduler's HTTP server (health, metrics) on a free port, not 8787
+_NO_PORT = {"dashboard_address": ":0"}
+
+
 @contextlib.contextmanager
 def _cluster(scheduler: str | None, n_workers: int, retries: int,
              connect_timeout: float) -> Iterator[Any]:
@@ -312,7 +316,8 @@ def _cluster(scheduler: str | None, n_workers: int, retries: int,
     if scheduler is None:
         with dask.config.set({"distributed.scheduler.allowed-failures": retries}):
             cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.ERROR)
+                                   dashboard_address=None, silence_logs=logging.ERROR,
+                                   scheduler_kwargs=_NO_PORT)
         try:
             with Client(cluster) as client:
                 yield client
@@ -421,8 +426,7 @@ def run_sweep(
     out = Path(out)
     _check_output(out, model.model_hash, overwrite)
     settings = settings_json(steady_settings(model, cycles, step_deg))
-    parts = parts_folder(out)
-    parts.mkdir(parents=True, exist_ok=True)
+    parts = parts_folder(out)  # made with the first part written
 
     notes: list[str] = []
     done: dict[float, Any] = {}

@@ -80,7 +80,8 @@ def inproc():
     from distributed import Client, LocalCluster
 
     cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                           dashboard_address=None)
+                           dashboard_address=None,
+                           scheduler_kwargs={"dashboard_address": ":0"})
     with Client(cluster) as client:
         yield client
     cluster.close()
@@ -249,6 +250,46 @@ def test_output_that_is_not_a_results_file_is_not_overwritten(model_file, tmp_pa
 # --- failures -------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("retries", [2, 0])
+def test_a_worker_that_dies_is_retried_or_recorded(model_file, tmp_path, retries):
+    """SIGKILL a worker process while it runs a speed: with retries the speed is run again
+    on a (restarted) worker and nothing is lost; with retries = 0 that speed is recorded
+    as failed and the others still finish."""
+    import os
+    import signal
+
+    from vengine.sweep import _cluster
+
+    out = tmp_path / "k.nc"
+    speeds = [1000 * W, 1500 * W, 2000 * W]
+    killed = []
+    with _cluster(None, 2, retries, 10.0) as client:
+        pids = client.run(os.getpid)
+
+        def kill_one(p):
+            if killed:
+                return
+            for _ in range(200):  # wait until a worker has a speed to run
+                busy = [a for a, keys in client.processing().items() if keys]
+                if busy:
+                    os.kill(pids[busy[0]], signal.SIGKILL)
+                    killed.append(busy[0])
+                    return
+                time.sleep(0.01)
+
+        res = run_sweep(model_file, speeds, cycles=CYCLES, step_deg=STEP, out=out, client=client,
+                        progress=kill_one)
+    assert killed
+    ds = read_results(out)
+    assert ds.speed.size == 3
+    if retries:
+        assert not res.failed
+        assert all(e == "" for e in ds.run_error.values)
+    else:
+        assert 1 <= len(res.failed) <= 2 and len(res.failed) < 3
+        assert all("workers died running this speed" in p.error for p in res.failed)
+
+
 def _fail_above(monkeypatch, rpm_limit: float, after_steps: int = 40):
     """Make the integrator diverge (SolverFailure) after some steps above a speed."""
     import vengine.run
@@ -321,7 +362,7 @@ def test_unreachable_scheduler_is_a_clear_error_fast(model_file, tmp_path):
         run_sweep(model_file, [1000 * W], out=tmp_path / "x.nc",
                   scheduler="tcp://127.0.0.1:9", connect_timeout=2.0)
     assert time.perf_counter() - t0 < 15.0
-    assert not (tmp_path / "x.nc").exists()
+    assert list(tmp_path.iterdir()) == []  # neither the file nor its parts folder
 
 
 @pytest.mark.parametrize("kwargs, words", [
