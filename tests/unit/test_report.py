@@ -7,7 +7,10 @@ report's numbers can be checked, and no engine needs to run.
 from __future__ import annotations
 
 import json
+import re
 import shutil
+import subprocess
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -111,8 +114,6 @@ def test_single_speed_report(single_report):
     assert rows[0][0].startswith("3<") and rows[0][1].startswith("3.6<")
     assert rows[1][0].startswith("1.5<") and rows[1][1].startswith("0.5<")
     # self-contained: plotly.js inline, nothing loaded from elsewhere
-    import re
-
     from plotly.offline import get_plotlyjs
 
     assert not re.search(r"<(script|img|iframe)[^>]*\bsrc=", page) and "<link" not in page
@@ -270,3 +271,62 @@ def test_run_report_option_helper(single, tmp_path):
     with pytest.raises(VengineFileError, match="unused.toml"):  # --model must exist
         _report(res, True, None, tmp_path / "unused.toml")
     assert not (tmp_path / "r_report").exists()
+
+
+# -------------------------------------------------------------------------------------
+# the page in a real headless Chromium
+# -------------------------------------------------------------------------------------
+
+CHROMIUM = next((p for p in (shutil.which(n) for n in ("chromium", "chromium-browser",
+                                                        "google-chrome")) if p), None)
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None, reason="chromium not installed (Debian: apt-get install chromium "
+    "chromium-driver); the report page is not checked in a browser")
+CONSOLE = re.compile(r":CONSOLE[(:]")
+
+
+def _chromium(page: Path, tmp: Path, *args: str) -> subprocess.CompletedProcess:
+    """Headless Chromium on ``page`` with a fresh profile and no network activity."""
+    profile = Path(tempfile.mkdtemp(dir=tmp))
+    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+           "--no-first-run", "--disable-background-networking", "--disable-component-update",
+           "--disable-sync", f"--user-data-dir={profile}", "--enable-logging=stderr", "--v=0",
+           "--virtual-time-budget=15000", *args, page.as_uri()]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=90, check=False)
+
+
+@needs_chromium
+def test_console_capture_sees_errors(tmp_path):
+    """The check below is able to fail: a page with a script error is caught."""
+    bad = tmp_path / "bad.html"
+    bad.write_text("<html><body><script>no_such_function();</script></body></html>")
+    r = _chromium(bad, tmp_path, "--dump-dom")
+    assert [ln for ln in r.stderr.splitlines() if CONSOLE.search(ln)], r.stderr[-2000:]
+
+
+@needs_chromium
+def test_page_renders_in_chromium(single_report, tmp_path):
+    from PIL import Image
+
+    n_fig = len(single_report.pngs)
+    r = _chromium(single_report.html, tmp_path, "--dump-dom")
+    assert r.returncode == 0, r.stderr[-2000:]
+    console = [ln for ln in r.stderr.splitlines() if CONSOLE.search(ln)]
+    assert not console, "console messages:\n" + "\n".join(console)
+    dom = r.stdout
+    assert dom.count('class="plot-container plotly"') == n_fig
+    assert dom.count('class="main-svg"') >= 2 * n_fig
+    assert dom.count('class="trace ') >= n_fig  # plotly drew the traces (scatter, bars)
+    assert dom.count('class="js-line"') >= n_fig - 1  # lines with their path
+    shot = tmp_path / "shot.png"
+    r = _chromium(single_report.html, tmp_path, "--window-size=1280,2600",
+                  f"--screenshot={shot}", "--hide-scrollbars")
+    assert shot.is_file(), r.stderr[-2000:]
+    img = np.asarray(Image.open(shot).convert("RGB"), dtype=int)
+    assert img.shape[:2] == (2600, 1280)
+    non_white = np.any(img < 235, axis=2).mean()
+    colours = np.unique(img.reshape(-1, 3) // 8, axis=0).shape[0]
+    assert non_white > 0.03 and colours > 50, (non_white, colours)
+    # trace pixels of plotly's first colour (#636efa) where the speed plot is
+    blue = np.all(np.abs(img - np.array([99, 110, 250])) < 40, axis=2)
+    assert blue.sum() > 300, blue.sum()
