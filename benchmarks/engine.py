@@ -6,32 +6,44 @@ Baseline in the same process: the same model with the linear bearing stand-in, a
 seed papers' ADAMS figure (4.8 s per cycle for the rigid-block cranktrain, seed 004
 Table 1, on a 4 GHz Xeon) as the reference the issue names.
 
-Usage: ``python benchmarks/engine.py [--cycles 10] [--runs 3] [--step 0.5]``
+Also reported: Newton iterations (= residual + Jacobian evaluations) per step and the
+time of one evaluation. One core: the BLAS/OpenMP thread counts are set to 1 before NumPy
+is imported (OpenBLAS reads them when it loads).
+
+Usage: ``python benchmarks/engine.py [--cycles 10] [--runs 3] [--step 0.5]
+[--example examples/inline6/engine_linear.toml]``
 """
 
 from __future__ import annotations
 
-import argparse
 import os
-import resource
-import statistics
-import subprocess
-import sys
-import tempfile
-import time
 
-from vengine.build import build_engine
-from vengine.model.engine import load_engine
-from vengine.run import run_steady
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+             "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import resource  # noqa: E402
+import statistics  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from vengine.build import build_engine  # noqa: E402
+from vengine.model.engine import load_engine  # noqa: E402
+from vengine.run import run_steady  # noqa: E402
 
 EXAMPLE = "examples/inline6/engine.toml"
 
 
-def cold_start() -> float:
+def cold_start(example: str) -> float:
     code = ("import time; t=time.perf_counter();"
             "from vengine.model.engine import load_engine; from vengine.build import "
             "build_engine; from vengine.run import run_steady;"
-            f"e=build_engine(load_engine('{EXAMPLE}')); run_steady(e, cycles=1, step_deg=5.0);"
+            f"e=build_engine(load_engine('{example}')); run_steady(e, cycles=1, step_deg=5.0);"
             "print(time.perf_counter()-t)")
     with tempfile.TemporaryDirectory() as d:
         env = dict(os.environ, NUMBA_CACHE_DIR=d)
@@ -45,11 +57,31 @@ def per_cycle(model, cycles: int, runs: int, step: float) -> tuple[float, dict]:
     info = {}
     for _ in range(runs):
         engine = build_engine(model)
+        system = engine.system
+        count = [0]
+        evaluate = system.evaluate
+
+        def counted(t, y, ydot, _evaluate=evaluate, count=count):
+            count[0] += 1
+            return _evaluate(t, y, ydot)
+
+        system.evaluate = counted  # evaluations per step (Newton + start-up)
         t = time.perf_counter()
         res = run_steady(engine, cycles=cycles, step_deg=step, tolerance=0.0)
         times.append((time.perf_counter() - t) / res.cycles)
-        info = {"states": engine.system.size, "cycles": res.cycles,
-                "steps_per_s": res.steps_per_second}
+        cycle_deg = 720.0 if model.cylinders.strokes == 4 else 360.0
+        steps = res.cycles * round(cycle_deg / step)
+        del system.evaluate
+        y = system.initial_state()
+        yd = np.zeros_like(y)
+        evaluate(1e-3, y, yd)
+        t = time.perf_counter()
+        for _ in range(200):
+            evaluate(1e-3, y, yd)
+        info = {"states": system.size, "cycles": res.cycles,
+                "steps_per_s": res.steps_per_second,
+                "evals_per_step": count[0] / max(steps, 1),
+                "eval_ms": (time.perf_counter() - t) / 200 * 1e3}
     return statistics.median(times), info
 
 
@@ -58,16 +90,18 @@ def main() -> None:
     ap.add_argument("--cycles", type=int, default=10)
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--step", type=float, default=1.0)  # accepted by the step test
+    ap.add_argument("--example", default=EXAMPLE)
     a = ap.parse_args()
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    print(f"cold start (empty numba cache, build + 1 coarse cycle): {cold_start():.1f} s "
-          "(target <= 30 s)")
-    model = load_engine(EXAMPLE)
+    print(f"cold start (empty numba cache, build + 1 coarse cycle): "
+          f"{cold_start(a.example):.1f} s (target <= 30 s)")
+    model = load_engine(a.example)
     build_engine(model)  # warm the caches (database, JIT)
     s, info = per_cycle(model, a.cycles, a.runs, a.step)
     print(f"inline-6 example ({model.main_bearings.model} main bearings, {info['states']} "
           f"states), {a.step} deg steps: {s:.2f} s per cycle (median of {a.runs} x "
-          f"{a.cycles} cycles; target <= 1.0 s), {info['steps_per_s']:.0f} steps/s")
+          f"{a.cycles} cycles; target <= 1.0 s), {info['steps_per_s']:.0f} steps/s, "
+          f"{info['evals_per_step']:.2f} evaluations per step, "
+          f"{info['eval_ms']:.3f} ms per evaluation")
     if model.main_bearings.model != "linear":
         from vengine.model.engine import LinearBearings
 

@@ -159,3 +159,202 @@ def subtract_product(J, rows, cols, G, M):
             for j in range(k):
                 acc += G[a, j] * M[j, b]
             J[ra, cols[b]] -= acc
+
+
+# --- batched connectors (one call for all instances of a type; see System) --------------
+# Each is the compiled twin of a loop over the members' own ``residual`` (imposed frame):
+# ``tests/unit/components/test_batched.py`` checks they agree.
+
+
+@njit(cache=True)
+def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_block, ARMS,
+                        ZT, biw, F, Jy, Jyd):
+    """All crank sliders on one crank (``CrankSlider.residual`` for each member k):
+    rod force on the pin node (``X0[k]``, ``T[k]``: 3×n) with its Jacobian, and with
+    ``with_block`` the liner and head wrench on the block port (``ARMS[k] = (a0×e_n,
+    a0×e_c)``, ``ZT[k]``: the port's 6×6 ``Zᵀ``, block velocity rows ``biw``).
+
+    ``E[k]``: rows ``e_c``, ``e_n``; ``PAR[k]`` as :func:`rod_force_and_derivatives`;
+    ``PG[k]``: gas pressure."""
+    n = iq.shape[0]
+    q = np.empty(n)
+    w = np.empty(n)
+    wd = np.empty(n)
+    for j in range(n):
+        q[j] = y[iq[j]]
+        w[j] = y[iw[j]]
+        wd[j] = ydot[iw[j]]
+    x = np.empty(6)
+    Q = np.empty(2)
+    D = np.empty((2, 6))
+    Df = np.empty((3, 3, 3))  # ∂f/∂(p, ṗ, p̈): Eᵀ D[:, 2i:2i+2] E
+    Jq = np.empty((3, n))
+    Jw = np.empty((3, n))
+    Jwd = np.empty((3, n))
+    f = np.empty(3)
+    dW = np.empty((6, 6))
+    Wx = np.empty((6, 6))  # Zᵀ dW: wrench on the block rows, per x
+    Wk = np.empty((3, 6, 3))  # (Zᵀ dW)[:, 2i:2i+2] E
+    wr = np.empty(6)
+    for m in range(X0.shape[0]):
+        p, pd, pdd, A, Bq, Bw, C = node_kinematics(th, om, al, X0[m], T[m], q, w, wd)
+        Em = E[m]
+        for i in range(2):
+            x[i] = Em[i, 0] * p[0] + Em[i, 1] * p[1] + Em[i, 2] * p[2]
+            x[2 + i] = Em[i, 0] * pd[0] + Em[i, 1] * pd[1] + Em[i, 2] * pd[2]
+            x[4 + i] = Em[i, 0] * pdd[0] + Em[i, 1] * pdd[1] + Em[i, 2] * pdd[2]
+        rod_force_and_derivatives(PAR[m], x, PG[m], Q, D)
+        for a in range(3):
+            f[a] = Q[0] * Em[0, a] + Q[1] * Em[1, a]
+        for i in range(3):
+            for a in range(3):
+                for b in range(3):
+                    acc = 0.0
+                    for r in range(2):
+                        acc += Em[r, a] * (D[r, 2 * i] * Em[0, b] + D[r, 2 * i + 1] * Em[1, b])
+                    Df[i, a, b] = acc
+        # Jq = ∂f/∂p A + ∂f/∂ṗ Bq + ∂f/∂p̈ C, Jw = ∂f/∂ṗ A + ∂f/∂p̈ Bw, Jwd = ∂f/∂p̈ A
+        for a in range(3):
+            for j in range(n):
+                sq = 0.0
+                sw = 0.0
+                sd = 0.0
+                for b in range(3):
+                    sq += Df[0, a, b] * A[b, j] + Df[1, a, b] * Bq[b, j] + Df[2, a, b] * C[b, j]
+                    sw += Df[1, a, b] * A[b, j] + Df[2, a, b] * Bw[b, j]
+                    sd += Df[2, a, b] * A[b, j]
+                Jq[a, j] = sq
+                Jw[a, j] = sw
+                Jwd[a, j] = sd
+        # generalised force Q = Aᵀ f on the crank's w rows
+        for ra in range(n):
+            row = iw[ra]
+            F[row] -= A[0, ra] * f[0] + A[1, ra] * f[1] + A[2, ra] * f[2]
+            for cb in range(n):
+                Jy[row, iq[cb]] -= A[0, ra] * Jq[0, cb] + A[1, ra] * Jq[1, cb] \
+                    + A[2, ra] * Jq[2, cb]
+                Jy[row, iw[cb]] -= A[0, ra] * Jw[0, cb] + A[1, ra] * Jw[1, cb] \
+                    + A[2, ra] * Jw[2, cb]
+                Jyd[row, iw[cb]] -= A[0, ra] * Jwd[0, cb] + A[1, ra] * Jwd[1, cb] \
+                    + A[2, ra] * Jwd[2, cb]
+        if not with_block:
+            continue
+        # liner reaction L (n-momentum of rod + piston) at the pin height s_P, gas on the head
+        bore, l, ag, m_r, d = PAR[m, 0], PAR[m, 1], PAR[m, 2], PAR[m, 3], PAR[m, 6]
+        share = m_r * (1.0 - ag / l)
+        L = Q[1] + share * x[5]
+        u = x[1] - d
+        r = np.sqrt(l * l - u * u)
+        sP = x[0] + r
+        gas = PG[m] * 0.25 * np.pi * bore * bore
+        a0n = ARMS[m, 0]
+        a0c = ARMS[m, 1]
+        for a in range(3):
+            wr[a] = -L * Em[1, a] + gas * Em[0, a]
+            wr[3 + a] = -L * a0n[a] + gas * a0c[a]
+        wr[3] -= L * sP
+        for j in range(6):
+            dL = D[1, j] + (share if j == 5 else 0.0)
+            dsP = 1.0 if j == 0 else (-u / r if j == 1 else 0.0)
+            for a in range(3):
+                dW[a, j] = -Em[1, a] * dL
+                dW[3 + a, j] = -a0n[a] * dL
+            dW[3, j] -= sP * dL + L * dsP
+        Z = ZT[m]
+        for a in range(6):
+            acc = 0.0
+            for b in range(6):
+                acc += Z[a, b] * wr[b]
+            F[biw[a]] -= acc
+            for j in range(6):
+                acc = 0.0
+                for b in range(6):
+                    acc += Z[a, b] * dW[b, j]
+                Wx[a, j] = acc
+        for i in range(3):
+            for a in range(6):
+                for b in range(3):
+                    Wk[i, a, b] = Wx[a, 2 * i] * Em[0, b] + Wx[a, 2 * i + 1] * Em[1, b]
+        for a in range(6):
+            row = biw[a]
+            for j in range(n):
+                sq = 0.0
+                sw = 0.0
+                sd = 0.0
+                for b in range(3):
+                    sq += Wk[0, a, b] * A[b, j] + Wk[1, a, b] * Bq[b, j] + Wk[2, a, b] * C[b, j]
+                    sw += Wk[1, a, b] * A[b, j] + Wk[2, a, b] * Bw[b, j]
+                    sd += Wk[2, a, b] * A[b, j]
+                Jy[row, iq[j]] -= sq
+                Jy[row, iw[j]] -= sw
+                Jyd[row, iw[j]] -= sd
+
+
+@njit(cache=True)
+def journal_springs_batch(th, om, al, y, ydot, iq, iw, X0, T, K, C, S, with_shell, ZT3,
+                          biq, biw, F, Jy, Jyd):
+    """All linear journal springs on one crank (``JournalSpring.residual`` for each member
+    k): ``f = −S (k d + c ḋ)`` on the node (``X0[k]``, ``T[k]``: 3×n), ``S[k]`` the
+    diagonal of S; with ``with_shell`` the relative motion to the block point
+    (``ZT3[k]``: 6×3, the transposed translation rows ``Z_t`` of its map; block rows
+    ``biq``, ``biw``) and ``−f`` on the shell with the cross Jacobians (the block–block
+    terms are constant)."""
+    n = iq.shape[0]
+    q = np.empty(n)
+    w = np.empty(n)
+    wd = np.empty(n)
+    for j in range(n):
+        q[j] = y[iq[j]]
+        w[j] = y[iw[j]]
+        wd[j] = ydot[iw[j]]
+    f = np.empty(3)
+    d = np.empty(3)
+    dd = np.empty(3)
+    Jq = np.empty((3, n))  # ∂f/∂q = −kS A − cS Bq
+    Jw = np.empty((3, n))  # ∂f/∂w = −cS A
+    for m in range(X0.shape[0]):
+        p, pd, pdd, A, Bq, Bw, Cq = node_kinematics(th, om, al, X0[m], T[m], q, w, wd)
+        k, c = K[m], C[m]
+        for a in range(3):
+            d[a] = p[a] - X0[m, a]
+            dd[a] = pd[a]
+        if with_shell:
+            G = ZT3[m]
+            for a in range(3):
+                for b in range(6):
+                    d[a] -= G[b, a] * y[biq[b]]
+                    dd[a] -= G[b, a] * y[biw[b]]
+        for a in range(3):
+            sa = S[m, a]
+            f[a] = -sa * (k * d[a] + c * dd[a])
+            for j in range(n):
+                Jq[a, j] = -sa * (k * A[a, j] + c * Bq[a, j])
+                Jw[a, j] = -sa * c * A[a, j]
+        for ra in range(n):
+            row = iw[ra]
+            F[row] -= A[0, ra] * f[0] + A[1, ra] * f[1] + A[2, ra] * f[2]
+            for cb in range(n):
+                Jy[row, iq[cb]] -= A[0, ra] * Jq[0, cb] + A[1, ra] * Jq[1, cb] \
+                    + A[2, ra] * Jq[2, cb]
+                Jy[row, iw[cb]] -= A[0, ra] * Jw[0, cb] + A[1, ra] * Jw[1, cb] \
+                    + A[2, ra] * Jw[2, cb]
+        if not with_shell:
+            continue
+        G = ZT3[m]
+        # −f on the shell; ∂f/∂q_b = kS Z_t, ∂f/∂w_b = cS Z_t (crank rows), and the shell
+        # rows through the crank: Z_tᵀ ∂(−f)/∂(q, w)
+        for a in range(6):
+            row = biw[a]
+            F[row] += G[a, 0] * f[0] + G[a, 1] * f[1] + G[a, 2] * f[2]
+            for j in range(n):
+                Jy[row, iq[j]] += G[a, 0] * Jq[0, j] + G[a, 1] * Jq[1, j] \
+                    + G[a, 2] * Jq[2, j]
+                Jy[row, iw[j]] += G[a, 0] * Jw[0, j] + G[a, 1] * Jw[1, j] \
+                    + G[a, 2] * Jw[2, j]
+        for ra in range(n):
+            row = iw[ra]
+            for b in range(6):
+                g = A[0, ra] * S[m, 0] * G[b, 0] + A[1, ra] * S[m, 1] * G[b, 1] \
+                    + A[2, ra] * S[m, 2] * G[b, 2]
+                Jy[row, biq[b]] -= k * g
+                Jy[row, biw[b]] -= c * g

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vengine.components._kernels import rod_force_and_derivatives
+from vengine.components._kernels import crank_sliders_batch, rod_force_and_derivatives
 from vengine.components.block import BlockPoint
 from vengine.components.crankshaft import CrankNode
 from vengine.errors import VengineInputError
@@ -134,6 +134,16 @@ class CrankSlider:
 
     def initial_state(self) -> np.ndarray:
         return np.zeros(0)
+
+    @property
+    def batch_key(self):
+        """Crank sliders on the same crank (and block) are evaluated together
+        (:class:`CrankSliderBatch`; :mod:`vengine.system.component`)."""
+        return (id(self.pin.crank), None if self.block is None else id(self.block.block))
+
+    @classmethod
+    def batch(cls, members):
+        return CrankSliderBatch.build(members)
 
     def _cyl(self, p, pd, pdd):
         E = np.array([self.ec, self.en])
@@ -234,3 +244,49 @@ class CrankSlider:
         return {"pressure": pg, "piston_position": float(sP), "side_force": float(N),
                 "rod_force": float(Fc), "torque": torque, "gas_torque": gas_torque,
                 "inertia_torque": torque - gas_torque}
+
+
+class CrankSliderBatch:
+    """All crank sliders of one crank (and block) in one compiled call
+    (:func:`vengine.components._kernels.crank_sliders_batch`): the same terms as the
+    members' :meth:`CrankSlider.residual`, summed in a different order (equal to rounding).
+    Imposed frame only (a free frame: None, the members are evaluated one by one)."""
+
+    def __init__(self, members):
+        self.members = tuple(members)
+        c0 = self.members[0]
+        self.crank = c0.pin.crank
+        self.X0 = np.ascontiguousarray([c.pin.x0 for c in self.members], dtype=float)
+        self.T = np.ascontiguousarray([c.pin.T for c in self.members], dtype=float)
+        self.E = np.ascontiguousarray([c._E for c in self.members], dtype=float)
+        self.PAR = np.ascontiguousarray([c._par for c in self.members], dtype=float)
+        self.with_block = c0.block is not None
+        k = len(self.members)
+        if self.with_block:
+            self.ARMS = np.ascontiguousarray([c._block_arms for c in self.members], dtype=float)
+            self.ZT = np.ascontiguousarray([c.block._ZT for c in self.members], dtype=float)
+            self.biw = np.asarray(c0.block.block.iw, dtype=np.int64)
+        else:
+            self.ARMS = np.zeros((k, 2, 3))
+            self.ZT = np.zeros((k, 6, 6))
+            self.biw = np.zeros(6, dtype=np.int64)
+        self.PG = np.empty(k)
+        self.iq = np.asarray(self.crank.iq, dtype=np.int64)
+        self.iw = np.asarray(self.crank.iw, dtype=np.int64)
+        self._cycle = 4.0 * np.pi
+
+    @classmethod
+    def build(cls, members):
+        crank = members[0].pin.crank
+        if crank.free or any(c.pin.crank is not crank for c in members):
+            return None
+        return cls(members)
+
+    def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
+        th, om, al = self.crank.frame(t, y, ydot)
+        PG = self.PG
+        for i, c in enumerate(self.members):
+            PG[i] = c.pressure((th - c.firing_angle) % self._cycle, om)
+        crank_sliders_batch(float(th), float(om), float(al), y, ydot, self.iq, self.iw,
+                            self.X0, self.T, self.E, self.PAR, PG, self.with_block,
+                            self.ARMS, self.ZT, self.biw, F, Jy, Jyd)

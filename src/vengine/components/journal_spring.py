@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vengine.components._kernels import subtract_product
+from vengine.components._kernels import journal_springs_batch, subtract_product
 from vengine.components.block import BlockPoint
 from vengine.components.crankshaft import CrankNode
 from vengine.system.component import Layout
@@ -45,6 +45,16 @@ class JournalSpring:
 
     def initial_state(self) -> np.ndarray:
         return np.zeros(0)
+
+    @property
+    def batch_key(self):
+        """Springs on the same crank (and block) are evaluated together
+        (:class:`JournalSpringBatch`; :mod:`vengine.system.component`)."""
+        return (id(self.node.crank), None if self.shell is None else id(self.shell.block))
+
+    @classmethod
+    def batch(cls, members):
+        return JournalSpringBatch.build(members)
 
     def _relative(self, t, y, ydot, kin):
         d, dd = kin[0] - self.node.x0, kin[1]
@@ -98,3 +108,46 @@ class JournalSpring:
         z = np.zeros_like(y)
         d, _ = self._relative(t, y, z, self.node.kinematics(t, y, z))
         return 0.5 * self.k * float(d @ self.S @ d)
+
+
+class JournalSpringBatch:
+    """All journal springs of one crank (and block) in one compiled call
+    (:func:`vengine.components._kernels.journal_springs_batch`): the same terms as the
+    members' :meth:`JournalSpring.residual`, summed in a different order (equal to
+    rounding). Imposed frame only (a free frame: None, the members one by one)."""
+
+    def __init__(self, members):
+        self.members = tuple(members)
+        s0 = self.members[0]
+        self.crank = s0.node.crank
+        self.X0 = np.ascontiguousarray([s.node.x0 for s in self.members], dtype=float)
+        self.T = np.ascontiguousarray([s.node.T for s in self.members], dtype=float)
+        self.K = np.array([s.k for s in self.members], dtype=float)
+        self.C = np.array([s.c for s in self.members], dtype=float)
+        self.S = np.ascontiguousarray([np.diag(s.S) for s in self.members], dtype=float)
+        self.with_shell = s0.shell is not None
+        if self.with_shell:
+            self.ZT3 = np.ascontiguousarray([s._ZtT for s in self.members], dtype=float)
+            b = s0.shell.block
+            self.biq = np.asarray(b.iq, dtype=np.int64)
+            self.biw = np.asarray(b.iw, dtype=np.int64)
+        else:
+            self.ZT3 = np.zeros((len(self.members), 6, 3))
+            self.biq = self.biw = np.zeros(6, dtype=np.int64)
+        self.iq = np.asarray(self.crank.iq, dtype=np.int64)
+        self.iw = np.asarray(self.crank.iw, dtype=np.int64)
+
+    @classmethod
+    def build(cls, members):
+        crank = members[0].node.crank
+        if crank.free or any(s.node.crank is not crank for s in members):
+            return None
+        if any(np.count_nonzero(s.S - np.diag(np.diag(s.S))) for s in members):
+            return None  # the kernel takes a diagonal S
+        return cls(members)
+
+    def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
+        th, om, al = self.crank.frame(t, y, ydot)
+        journal_springs_batch(float(th), float(om), float(al), y, ydot, self.iq, self.iw,
+                              self.X0, self.T, self.K, self.C, self.S, self.with_shell,
+                              self.ZT3, self.biq, self.biw, F, Jy, Jyd)

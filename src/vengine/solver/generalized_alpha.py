@@ -76,13 +76,52 @@ class Trajectory:
         return np.array(self.t), np.array(self.y), np.array(self.ydot)
 
 
-def _scales(system: System, y: np.ndarray, s: SolverSettings) -> np.ndarray:
+def _atol_scale(system: System, s: SolverSettings) -> np.ndarray:
+    """The absolute part of the Newton tolerance: ``atol`` × the components'
+    ``state_scales`` (1 where none)."""
     scale = np.full(system.size, s.atol)
     for c in system.components:
         sc = getattr(c, "state_scales", None)
         if sc is not None:
             scale[system.layout.slices[c.name]] = s.atol * np.asarray(sc)
-    return scale + s.rtol * np.abs(y)
+    return scale
+
+
+def _scales(system: System, y: np.ndarray, s: SolverSettings) -> np.ndarray:
+    return _atol_scale(system, s) + s.rtol * np.abs(y)
+
+
+class _Workspace:
+    """Per-run buffers and constants of the Newton iteration (the tolerance's absolute
+    part, the Newton matrix, LAPACK ``getrf``/``getrs`` — what ``lu_factor``/``lu_solve``
+    call — without their per-call checks)."""
+
+    def __init__(self, system: System, s: SolverSettings):
+        n = system.size
+        self.atol_scale = _atol_scale(system, s)
+        self.rtol = s.rtol
+        self.coefficients = s.coefficients()
+        self.matrix = np.empty((n, n), order="F")
+        self.tmp = np.empty((n, n), order="F")
+        self.getrf, self.getrs = sla.get_lapack_funcs(("getrf", "getrs"), (self.matrix,))
+
+    def scales(self, y: np.ndarray) -> np.ndarray:
+        return self.atol_scale + self.rtol * np.abs(y)
+
+    def factor(self, c_y: float, Jy: np.ndarray, c_yd: float, Jyd: np.ndarray):
+        """LU of ``c_y Jy + c_yd Jyd`` (in place in the buffer), or None if singular."""
+        M = self.matrix
+        np.multiply(Jy, c_y, out=M)
+        np.multiply(Jyd, c_yd, out=self.tmp)
+        np.add(M, self.tmp, out=M)
+        lu, piv, info = self.getrf(M, overwrite_a=True)
+        if info != 0:  # exactly singular (or bad input): the step is retried smaller
+            return None
+        return lu, piv
+
+    def solve(self, lu, rhs: np.ndarray) -> np.ndarray:
+        x, info = self.getrs(lu[0], lu[1], rhs, overwrite_b=True)
+        return x
 
 
 def _worst(system: System, F: np.ndarray) -> str:
@@ -116,9 +155,11 @@ _LAST_COMPONENT_ERROR = [""]
 
 
 def _step(system: System, t: float, h: float, y: np.ndarray, yd: np.ndarray,
-          s: SolverSettings, guess: np.ndarray | None = None
-          ) -> tuple[np.ndarray, np.ndarray, int] | None:
-    am, af, gamma = s.coefficients()
+          s: SolverSettings, guess: np.ndarray | None = None,
+          work: _Workspace | None = None) -> tuple[np.ndarray, np.ndarray, int] | None:
+    if work is None:
+        work = _Workspace(system, s)
+    am, af, gamma = work.coefficients
     a = yd.copy() if guess is None else guess.copy()  # predictor
     lu = None
     for it in range(1, s.max_newton + 1):
@@ -131,15 +172,14 @@ def _step(system: System, t: float, h: float, y: np.ndarray, yd: np.ndarray,
         if not np.all(np.isfinite(F)):
             return None
         if lu is None or s.jacobian_every_iteration:
-            try:
-                lu = sla.lu_factor(af * gamma * h * Jy + am * Jyd, check_finite=False)
-            except (sla.LinAlgError, ValueError):
+            lu = work.factor(af * gamma * h, Jy, am, Jyd)
+            if lu is None:
                 return None
-        da = sla.lu_solve(lu, -F, check_finite=False)
+        da = work.solve(lu, -F)
         a += da
         if not np.all(np.isfinite(a)):
             return None
-        if np.all(np.abs(h * gamma * da) <= _scales(system, y1, s)):
+        if np.all(np.abs(h * gamma * da) <= work.scales(y1)):
             y1 = y + h * ((1.0 - gamma) * yd + gamma * a)
             return y1, a, it
     return None
@@ -172,12 +212,13 @@ def integrate(
     newton = 0
     wall = _time.perf_counter()
     yd_prev = None  # rate of the previous step: linear extrapolation as Newton's guess
+    work = _Workspace(system, s)
     for k in range(1, n_steps + 1):
         sub, hs, done = 1, h, 0.0
         _LAST_COMPONENT_ERROR[0] = ""
         while done < h * (1.0 - 1e-12):
             guess = 2.0 * yd - yd_prev if (sub == 1 and yd_prev is not None) else None
-            res = _step(system, t, hs, y, yd, s, guess)
+            res = _step(system, t, hs, y, yd, s, guess, work)
             if res is None:
                 if sub >= 2**s.max_halvings:
                     traj.stats.update(steps=k - 1, newton=newton,

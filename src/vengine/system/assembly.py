@@ -13,7 +13,7 @@ from vengine.system.component import Component, Layout
 class System:
     """The assembled system: global layout, residual and Jacobians (dense)."""
 
-    def __init__(self, components: Sequence[Component]):
+    def __init__(self, components: Sequence[Component], batch: bool = True):
         names: list[str] = []
         slices: dict[str, slice] = {}
         for c in components:
@@ -40,6 +40,33 @@ class System:
             add = getattr(c, "constant_jacobian", None)
             if add is not None:
                 add(self._Jy0, self._Jyd0)
+        self._plan = self._evaluation_plan(batch)
+
+    def _evaluation_plan(self, batch: bool) -> tuple:
+        """The ``residual`` callables of one evaluation, in component order: components of
+        one class with equal ``batch_key`` are replaced by their group's evaluator (at the
+        first member's place) where the class builds one (:mod:`vengine.system.component`);
+        ``batch=False``: every component on its own (the reference)."""
+        groups: dict[tuple, list[Component]] = {}
+        if batch:
+            for c in self.components:
+                key = getattr(c, "batch_key", None)
+                if key is not None and hasattr(type(c), "batch"):
+                    groups.setdefault((type(c), key), []).append(c)
+        evaluators = {}
+        for (cls, _), members in groups.items():
+            ev = cls.batch(members)
+            if ev is not None:
+                evaluators[id(members[0])] = ev
+                for m in members:
+                    evaluators.setdefault(id(m), None)
+        plan = []
+        for c in self.components:
+            if id(c) not in evaluators:
+                plan.append(c.residual)
+            elif evaluators[id(c)] is not None:
+                plan.append(evaluators[id(c)].residual)
+        return tuple(plan)
 
     @property
     def size(self) -> int:
@@ -58,8 +85,8 @@ class System:
         F[:] = 0.0
         np.copyto(Jy, self._Jy0)
         np.copyto(Jyd, self._Jyd0)
-        for c in self.components:
-            c.residual(t, y, ydot, F, Jy, Jyd)
+        for residual in self._plan:
+            residual(t, y, ydot, F, Jy, Jyd)
         return F, Jy, Jyd
 
     def outputs(self, t: float, y: np.ndarray, ydot: np.ndarray) -> dict[str, float]:

@@ -85,3 +85,12 @@ class Component(Protocol):
 # Optional: a component whose Jacobian has state-independent terms may also define
 # ``constant_jacobian(Jy, Jyd)``, called once after ``bind``; those terms are then not
 # added by ``residual`` (the assembly starts every evaluation from them).
+#
+# Optional batching: a component may define ``batch_key`` (hashable; None: on its own)
+# and a class method ``batch(members)``. The System collects the components of one class
+# with equal ``batch_key`` (in their order) and, once after ``bind`` and
+# ``constant_jacobian``, asks ``batch`` for a group evaluator: an object whose
+# ``residual(t, y, ydot, F, Jy, Jyd)`` adds the terms of all members in one call (e.g. one
+# compiled kernel with precomputed index arrays), or None (then each member's
+# ``residual`` is called). The members' own ``residual`` stays the reference: the group
+# must give the same F and Jacobians to rounding (``System(..., batch=False)``).

@@ -1,0 +1,46 @@
+"""Batched connector evaluation (one compiled call per component type, System's group
+protocol) against the members' own ``residual`` (the reference, ``batch=False``)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vengine.build import build_engine
+from vengine.components.crank_slider import CrankSliderBatch
+from vengine.components.journal_spring import JournalSpringBatch
+from vengine.model.engine import load_engine
+from vengine.system.assembly import System
+
+EXAMPLE = "examples/inline6/engine_linear.toml"
+
+
+def _model(mode: str = "dynamometer", block: bool = True):
+    m = load_engine(EXAMPLE)
+    upd = {"run": m.run.model_copy(update={"mode": mode})}
+    if not block:
+        upd["block"] = None
+    return m.model_copy(update=upd)
+
+
+@pytest.mark.parametrize("block", [True, False])
+def test_batched_evaluation_matches_components(block):
+    engine = build_engine(_model(block=block))
+    batched = engine.system
+    kinds = {type(ev.__self__) for ev in batched._plan if hasattr(ev, "__self__")}
+    assert CrankSliderBatch in kinds and JournalSpringBatch in kinds
+    reference = System(batched.components, batch=False)
+    assert len(reference._plan) == len(batched.components)
+    rng = np.random.default_rng(11)
+    for t in (0.0, 2.3e-3, 7.9e-3):
+        y = batched.initial_state() + rng.normal(scale=1e-5, size=batched.size)
+        yd = rng.normal(scale=1e-1, size=batched.size)
+        ref = [a.copy() for a in reference.evaluate(t, y, yd)]
+        new = [a.copy() for a in batched.evaluate(t, y, yd)]
+        for a, b in zip(ref, new, strict=True):
+            np.testing.assert_allclose(b, a, rtol=0.0, atol=1e-12 * np.abs(a).max())  # rounding
+
+
+def test_free_frame_is_evaluated_per_component():
+    engine = build_engine(_model(mode="governor"))
+    assert len(engine.system._plan) == len(engine.system.components)
