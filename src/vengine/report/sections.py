@@ -495,7 +495,8 @@ def _main_orders(ctx: Context, var: str, n: int = 6) -> list[float]:
     amp = amp.max([d for d in amp.dims if d != "order"])
     vals = np.asarray(amp.values, dtype=float)[1:]
     ks = np.asarray(amp.order.values, dtype=float)[1:]
-    keep = np.argsort(np.nan_to_num(vals, nan=-1.0))[::-1][:n]
+    vals = np.nan_to_num(vals, nan=-1.0)
+    keep = [i for i in np.argsort(vals)[::-1][:n] if vals[i] >= 1e-3 * vals.max()]
     return sorted(float(k) for k in ks[keep])
 
 
@@ -545,11 +546,13 @@ def campbell_section(ctx: Context) -> Section | None:
     z = np.asarray(cb.values, dtype=float)
     n = np.asarray(cb.speed.values, dtype=float)
     f = np.asarray(cb.frequency.values, dtype=float)
-    ii, jj = np.nonzero(np.isfinite(z))
+    top = float(np.nanmax(z)) if np.any(np.isfinite(z)) else 0.0
+    lo = top - 60.0  # show 60 dB below the highest level (round-off orders fall away)
+    ii, jj = np.nonzero(np.isfinite(z) & (z >= lo))
     fig = go.Figure(go.Scatter(
         x=plotly_values(n[ii]), y=plotly_values(f[jj]), mode="markers", name="orders",
         marker=dict(size=8, color=plotly_values(z[ii, jj]), colorscale="Viridis",
-                    showscale=True, colorbar=dict(title=dict(text="dB"))),
+                    cmin=lo, cmax=top, showscale=True, colorbar=dict(title=dict(text="dB"))),
         hovertemplate="%{x:g} rpm, %{y:.1f} Hz: %{marker.color:.1f} dB<extra></extra>"))
     span = np.array([n.min(), n.max()])
     for k in lines:
@@ -563,8 +566,9 @@ def campbell_section(ctx: Context) -> Section | None:
     fig.update_layout(**layout(f"Campbell diagram of the pulley angular velocity "
                                f"[dB re {ref:g} rad/s]", "engine speed [rpm]",
                                "frequency [Hz]"))
+    shown = cb.where(cb >= lo)
     sec.figures.append(FigureItem("campbell", lambda: campbell_figure(
-        cb, order_lines=lines, natural_frequencies=nat), fig))
+        shown, order_lines=lines, natural_frequencies=nat, vmin=lo, vmax=top), fig))
     return sec
 
 
