@@ -131,6 +131,54 @@ def parts_folder(out: str | os.PathLike[str]) -> Path:
     return p.with_name(p.name + ".parts")
 
 
+# --- identity of the inputs -----------------------------------------------------------
+
+
+def _named_files(data: Any, folder: Path, depth: int, seen: set[Path]) -> None:
+    """Files named (relative to ``folder``) by the strings in ``data``; TOML files among
+    them are read for the files they name in turn, ``depth`` levels down."""
+    import tomllib
+
+    if isinstance(data, dict):
+        for v in data.values():
+            _named_files(v, folder, depth, seen)
+    elif isinstance(data, list | tuple):
+        for v in data:
+            _named_files(v, folder, depth, seen)
+    elif isinstance(data, str) and data and len(data) < 1024 and "\n" not in data:
+        try:
+            p = (folder / data).resolve()
+            if not p.is_file() or p in seen:
+                return
+        except (OSError, ValueError):
+            return
+        seen.add(p)
+        if depth > 0 and p.suffix == ".toml":
+            try:
+                sub = tomllib.loads(p.read_text(encoding="utf-8"))
+            except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+                return
+            _named_files(sub, p.parent, depth - 1, seen)
+
+
+def inputs_hash(model) -> str:
+    """SHA-256 of the model file and of the files it names (crankshaft geometry, gas
+    table, bearing databases, and the files those TOML files name): a part computed before
+    any of them changed is not reused. ``model.model_hash`` covers the model file only."""
+    import hashlib
+
+    data = model.model_dump(exclude={"source", "model_hash"})
+    seen: set[Path] = set()
+    _named_files(data, Path(model.source).parent, 2, seen)
+    h = hashlib.sha256(model.model_hash.encode())
+    for p in sorted(seen):
+        h.update(f"\0{p.name}\0".encode())
+        with open(p, "rb") as fh:
+            for chunk in iter(lambda: fh.read(1 << 20), b""):
+                h.update(chunk)
+    return h.hexdigest()
+
+
 # --- results --------------------------------------------------------------------------
 
 
@@ -189,7 +237,14 @@ def _reduced_angles(ca: np.ndarray, cycle_deg: float) -> np.ndarray:
     return np.round(ca - k * cycle_deg, 6)
 
 
-def _point_dataset(model, res, kinds, speed_rpm: float, settings: Any, error: str):
+def _point_dataset(model, res, kinds, speed_rpm: float, settings: Any, error: str,
+                   inputs: str):
+    ds = _point_samples(model, res, kinds, speed_rpm, settings, error)
+    ds.attrs["inputs_hash"] = inputs
+    return ds
+
+
+def _point_samples(model, res, kinds, speed_rpm: float, settings: Any, error: str):
     from vengine.results.dataset import from_samples
 
     cycle_deg = 720.0 if model.cylinders.strokes == 4 else 360.0
@@ -198,6 +253,7 @@ def _point_dataset(model, res, kinds, speed_rpm: float, settings: Any, error: st
         return from_samples([], [], {}, {}, speed_rpm, model_hash=model.model_hash,
                             solver_settings=settings, cycle_deg=cycle_deg, error=error,
                             attrs=attrs)
+
     return from_samples(_reduced_angles(np.asarray(res.crank_angle_deg, float), cycle_deg),
                         res.time, res.channels, kinds, speed_rpm,
                         model_hash=model.model_hash, solver_settings=res.settings,
@@ -215,13 +271,14 @@ def _error_text(exc: BaseException) -> str:
 
 
 def run_point(model_file: str, model_hash: str, speed_rad_s: float, cycles: int | None,
-              step_deg: float | None, settings: str):
+              step_deg: float | None, settings: str, inputs: str = ""):
     """Load, build and run the model at one speed; return its results dataset.
 
     Never raises for a failure of the run itself: a :class:`vengine.run.RunFailure` gives
     the partial samples with the message in ``run_error``, any other exception an empty
     point with the exception named. ``settings``: the sweep's expected settings (JSON),
-    recorded on a point that has no run result."""
+    recorded on a point that has no run result. ``inputs``: :func:`inputs_hash` of the
+    model as the sweep started (the worker checks that its copy of the files agrees)."""
     from vengine.build import build_engine
     from vengine.model.engine import load_engine
     from vengine.run import RunFailure, run_steady
@@ -232,6 +289,10 @@ def run_point(model_file: str, model_hash: str, speed_rad_s: float, cycles: int 
         raise VengineFileError(f"{model_file}: the model file changed during the sweep "
                                f"(hash {model.model_hash[:12]}, sweep started with "
                                f"{model_hash[:12]})")
+    here = inputs_hash(model)
+    if inputs and here != inputs:
+        raise VengineFileError(f"{model_file}: a file the model names differs on this worker "
+                               "(changed during the sweep, or another copy)")
     model = model.model_copy(update={"run": model.run.model_copy(
         update={"speed": float(speed_rad_s)})})
     try:
@@ -240,9 +301,9 @@ def run_point(model_file: str, model_hash: str, speed_rad_s: float, cycles: int 
             res, error = run_steady(engine, cycles=cycles, step_deg=step_deg), ""
         except RunFailure as exc:
             res, error = exc.partial, str(exc)
-        return _point_dataset(model, res, engine.kinds, speed_rpm, settings, error)
+        return _point_dataset(model, res, engine.kinds, speed_rpm, settings, error, here)
     except Exception as exc:  # recorded, not fatal to the sweep
-        return _point_dataset(model, None, {}, speed_rpm, settings, _error_text(exc))
+        return _point_dataset(model, None, {}, speed_rpm, settings, _error_text(exc), here)
 
 
 # --- the sweep (driver) ---------------------------------------------------------------
@@ -273,7 +334,7 @@ def _check_output(out: Path, model_hash: str, overwrite: bool) -> None:
             "overwritten (choose another --out or pass --overwrite)")
 
 
-def _reusable(part: Path, model_hash: str, settings: str, speed_rpm: float):
+def _reusable(part: Path, model_hash: str, inputs: str, settings: str, speed_rpm: float):
     """(dataset, '') for a part that can be reused, else (None, why not)."""
     if not part.exists():
         return None, ""
@@ -286,6 +347,9 @@ def _reusable(part: Path, model_hash: str, settings: str, speed_rpm: float):
     if ds.attrs.get("model_hash") != model_hash:
         return None, (f"it belongs to another model (hash "
                       f"{str(ds.attrs.get('model_hash'))[:12]}, now {model_hash[:12]})")
+    if ds.attrs.get("inputs_hash") != inputs:
+        return None, ("was computed with other versions of the files the model names "
+                      "(crankshaft geometry, gas table, ...)")
     if ds.attrs.get("solver_settings") != settings:
         return None, "its solver settings (step, cycles, tolerance) differ"
     if ds.sizes.get("speed") != 1 or abs(float(ds.speed[0]) - speed_rpm) > 1e-6:
@@ -426,6 +490,7 @@ def run_sweep(
     out = Path(out)
     _check_output(out, model.model_hash, overwrite)
     settings = settings_json(steady_settings(model, cycles, step_deg))
+    inputs = inputs_hash(model)
     parts = parts_folder(out)  # made with the first part written
 
     notes: list[str] = []
@@ -433,7 +498,7 @@ def run_sweep(
     todo: list[float] = []
     for w in speeds:
         r = rpm(w)
-        ds, why = _reusable(parts / part_name(r), model.model_hash, settings, r)
+        ds, why = _reusable(parts / part_name(r), model.model_hash, inputs, settings, r)
         if ds is not None:
             done[r] = ds
         else:
@@ -449,8 +514,8 @@ def run_sweep(
                else _cluster(scheduler, n_local, retries, connect_timeout))
         with ctx as cl:
             n_used = _n_threads(cl)
-            _compute(cl, model, todo, cycles, step_deg, settings, parts, retries, state,
-                     progress, done, outcomes, notes)
+            _compute(cl, model, inputs, todo, cycles, step_deg, settings, parts, state,
+                     progress, done, outcomes)
     points = _align([done[rpm(w)] for w in sorted(speeds)], notes)
     path = write_results(concat_speeds(points), out)
     return SweepResult(path=path, parts=parts, points=[outcomes[rpm(w)] for w in speeds],
@@ -458,8 +523,8 @@ def run_sweep(
                        n_workers=n_used)
 
 
-def _compute(client, model, todo, cycles, step_deg, settings, parts, retries, state,
-             progress, done, outcomes, notes) -> None:
+def _compute(client, model, inputs, todo, cycles, step_deg, settings, parts, state,
+             progress, done, outcomes) -> None:
     from distributed import as_completed
 
     from vengine.results.dataset import write_results
@@ -468,8 +533,8 @@ def _compute(client, model, todo, cycles, step_deg, settings, parts, retries, st
     futures = {}
     for w in todo:
         f = client.submit(run_point, model.source, model.model_hash, w, cycles, step_deg,
-                          settings, key=f"vengine-speed-{rpm(w):g}rpm-{os.urandom(4).hex()}",
-                          pure=False, retries=retries)
+                          settings, inputs, pure=False,
+                          key=f"vengine-speed-{rpm(w):g}rpm-{os.urandom(4).hex()}")
         futures[f] = w
     pending = len(futures)
     state.running = min(pending, threads)
@@ -484,7 +549,7 @@ def _compute(client, model, todo, cycles, step_deg, settings, parts, retries, st
             msg = _error_text(exc)
             if type(exc).__name__ == "KilledWorker":
                 msg = f"workers died running this speed, gave up: {msg}"
-            ds = _point_dataset(model, None, {}, r, settings, msg)
+            ds = _point_dataset(model, None, {}, r, settings, msg, inputs)
         fut.release()
         write_results(ds, parts / part_name(r))
         done[r] = ds

@@ -239,6 +239,24 @@ def test_another_model_is_not_silently_mixed_in(tmp_path, inproc):
     assert float(ds.cylinder_pressure.max()) > old_pmax
 
 
+def test_a_changed_crankshaft_file_is_not_reused(tmp_path, inproc):
+    """The model hash covers the model file only: a part also records the hash of the files
+    the model names (here the crankshaft TOML), and is run again when one changed."""
+    from vengine.model.engine import load_engine
+    from vengine.sweep import inputs_hash
+
+    model = _tiny_model(tmp_path)
+    h0 = inputs_hash(load_engine(model))
+    out = tmp_path / "s.nc"
+    run_sweep(model, [1000 * W], cycles=CYCLES, step_deg=STEP, out=out, client=inproc)
+    crank = tmp_path / "crankshaft.toml"
+    crank.write_text(crank.read_text().replace('thickness = "25 mm"', 'thickness = "27 mm"'))
+    assert inputs_hash(load_engine(model)) != h0
+    res = run_sweep(model, [1000 * W], cycles=CYCLES, step_deg=STEP, out=out, client=inproc)
+    assert res.n_tasks == 1 and "other versions of the files" in res.notes[0]
+    assert read_results(out).attrs["inputs_hash"] == inputs_hash(load_engine(model))
+
+
 def test_output_that_is_not_a_results_file_is_not_overwritten(model_file, tmp_path):
     out = tmp_path / "notes.nc"
     out.write_text("my notes")

@@ -184,6 +184,8 @@ ATTRIBUTES: Mapping[str, str] = MappingProxyType({
     "solver_settings": "solver settings as JSON (sorted keys)",
     "cycle_deg": "crank angle of one engine cycle [deg] (720 four-stroke, 360 two-stroke)",
     "created": "UTC time the dataset was built (ISO 8601)",
+    "inputs_hash": "speed sweeps only (vengine.sweep): SHA-256 of the model file and the files "
+                   "it names; a saved speed is reused only while it matches",
 })
 
 
