@@ -144,6 +144,26 @@ def test_sweep_report_has_order_cuts_and_campbell(sweep, tmp_path):
     assert _png_ok(tmp_path / "rep" / "campbell.png")
 
 
+def test_run_up_report_has_its_campbell(tmp_path):
+    """A run-up (one speed coordinate, the speed ramping 1000 → 2000 rpm in 1 s): a
+    short-time Campbell diagram instead of a steady order spectrum."""
+    from vengine.report import build_report
+
+    t = np.linspace(0.0, 1.0, 2001)
+    w = (1000.0 + 1000.0 * t) * np.pi / 30
+    th = np.cumsum(np.r_[0.0, 0.5 * (w[1:] + w[:-1]) * np.diff(t)])
+    ch = {"crank.pulley_angular_velocity": w + 3.0 * np.cos(3 * th),
+          "crank.flywheel_angular_velocity": w}
+    ds = from_samples(np.degrees(th), t, ch, {"crank": "crankshaft"}, 1500.0,
+                      model_hash=HASH, converged=True, cycles=12)
+    res = tmp_path / "runup.nc"
+    write_results(ds, res)
+    rep = build_report(res, tmp_path / "rep")
+    assert "run-up" in rep.sections and "orders" not in rep.sections, rep.sections
+    assert not rep.skipped
+    assert _png_ok(tmp_path / "rep" / "campbell_run_up.png")
+
+
 def test_unknown_speed_is_refused(single, tmp_path):
     from vengine.report import build_report
 

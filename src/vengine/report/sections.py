@@ -276,7 +276,7 @@ def orders_section(ctx: Context) -> Section | None:
     from vengine.analysis.orders import order_analysis
 
     var = "crankshaft_pulley_angular_velocity"
-    if var not in ctx.ds.data_vars:
+    if var not in ctx.ds.data_vars or is_run_up(ctx):
         return None
     ds1 = ctx.ds.sel(speed=[ctx.speed])
     oa = order_analysis(ds1, var, max_order=min(24.0, _nyq(ctx)))
@@ -298,6 +298,17 @@ def orders_section(ctx: Context) -> Section | None:
         [(f"{k[i]:g}", f"{r[i]:.4g}", f"{np.degrees(r[i] / (k[i] * w)):.4g}") for i in top],
         cls="grid orders-table"))
     return sec
+
+
+def is_run_up(ctx: Context) -> bool:
+    """One speed whose flywheel speed changes by more than 5 % over the record: a run-up
+    (time history) rather than a steady cycle."""
+    w = ctx.traces("crankshaft_flywheel_angular_velocity")
+    if ctx.speeds.size != 1 or not w:
+        return False
+    x = next(iter(w.values()))
+    mean = float(np.nanmean(np.abs(x)))
+    return mean > 0 and float(np.nanmax(x) - np.nanmin(x)) > 0.05 * mean
 
 
 def _nyq(ctx: Context) -> float:
@@ -572,10 +583,55 @@ def campbell_section(ctx: Context) -> Section | None:
     return sec
 
 
+def run_up_section(ctx: Context) -> Section | None:
+    """Campbell diagram of a run-up: short-time spectra of the pulley speed vs the mean
+    speed of each window (colour map), with order lines."""
+    from vengine.analysis.campbell import campbell_from_run_up
+    from vengine.report.figures import campbell_figure
+
+    var = "crankshaft_pulley_angular_velocity"
+    if var not in ctx.ds.data_vars or not is_run_up(ctx):
+        return None
+    inst = [d for d in ctx.ds[var].dims if d not in ("speed", "crank_angle")]
+    name = str(ctx.ds[var][inst[0]].values[0]) if inst else None
+    t = np.asarray(ctx.ds.time.values, dtype=float).ravel()
+    window = min(0.1, 0.2 * float(np.nanmax(t) - np.nanmin(t)))
+    n_max = float(np.nanmax(next(iter(ctx.traces(
+        "crankshaft_flywheel_angular_velocity").values())))) * RPM
+    cb = campbell_from_run_up(ctx.ds, var, instance=name, window_s=window,
+                              f_max=min(24.0, _nyq(ctx)) * n_max / 60.0)
+    z = np.asarray(cb.values, dtype=float)
+    top = float(np.nanmax(z))
+    lo = top - 60.0
+    order = np.argsort(np.asarray(cb.speed.values, dtype=float))
+    n = np.asarray(cb.speed.values, dtype=float)[order]
+    f = np.asarray(cb.frequency.values, dtype=float)
+    import plotly.graph_objects as go
+
+    fig = go.Figure(go.Heatmap(x=plotly_values(n), y=plotly_values(f),
+                               z=[plotly_values(row) for row in z[order].T],
+                               colorscale="Viridis", zmin=lo, zmax=top,
+                               colorbar=dict(title=dict(text="dB"))))
+    span = np.array([n.min(), n.max()])
+    ks = [k for k in (1.5, 3.0, 4.5, 6.0, 7.5, 9.0) if k * span[1] / 60 <= f.max()]
+    for k in ks:
+        fig.add_trace(go.Scatter(x=plotly_values(span), y=plotly_values(k * span / 60),
+                                 mode="lines", line=dict(color="white", dash="dash", width=1),
+                                 name=f"order {k:g}"))
+    ref = cb.attrs.get("reference")
+    fig.update_layout(**layout(f"run-up Campbell diagram of the pulley angular velocity "
+                               f"[dB re {ref:g} rad/s], windows of {window:.3g} s",
+                               "engine speed [rpm]", "frequency [Hz]"))
+    sec = Section("run-up", "Run-up Campbell diagram")
+    sec.figures.append(FigureItem("campbell_run_up", lambda: campbell_figure(
+        cb, order_lines=ks, vmin=lo, vmax=top), fig))
+    return sec
+
+
 SECTIONS: tuple[Callable[[Context], Section | None], ...] = (
     run_section, model_section, speed_section, twist_section, orders_section,
     pressure_section, bearing_section, mount_section, damper_section, balancing_section,
-    order_cuts_section, campbell_section,
+    order_cuts_section, campbell_section, run_up_section,
 )
 SECTION_TITLES = {
     "speed_section": ("speed", "Crankshaft speed"),
@@ -588,6 +644,7 @@ SECTION_TITLES = {
     "balancing_section": ("balancing", "Balancing (free forces and moments)"),
     "order_cuts_section": ("order-cuts", "Order cuts"),
     "campbell_section": ("campbell", "Campbell diagram"),
+    "run_up_section": ("run-up", "Run-up Campbell diagram"),
 }
 
 
