@@ -280,17 +280,36 @@ def test_matching_model_adds_model_data_and_balancing(tmp_path):
     assert "(--no-modes)" in page
 
 
-def test_run_report_option_helper(single, tmp_path):
-    """``vengine run --report``: the report of the written results, beside them."""
+def test_run_report_option_helper(tmp_path):
+    """``vengine run --report``: the report of the written results, beside them
+    (``OUT``'s name + ``_report``) or in ``--report-dir``; nothing without the option."""
     from vengine.cli.run import _report
+    from vengine.model.engine import load_engine
 
+    src = Path(__file__).resolve().parents[2] / "examples" / "inline6"
+    for name in ("engine.toml", "crankshaft.toml"):
+        shutil.copy(src / name, tmp_path / name)
+    m = load_engine(tmp_path / "engine.toml")
     res = tmp_path / "r.nc"
-    shutil.copy(single, res)
-    _report(res, False, None, tmp_path / "unused.toml")
+    write_results(synthetic(1800.0, m.model_hash, {"model_file": m.source}), res)
+    _report(res, False, None, tmp_path / "engine.toml")
     assert not (tmp_path / "r_report").exists()
+    _report(res, False, tmp_path / "elsewhere", tmp_path / "engine.toml")
+    page = (tmp_path / "elsewhere" / "report.html").read_text()
+    assert "model-table" in page and "modes-table" in page  # modes computed by default
     with pytest.raises(VengineFileError, match="unused.toml"):  # --model must exist
         _report(res, True, None, tmp_path / "unused.toml")
     assert not (tmp_path / "r_report").exists()
+
+
+def test_out_that_is_a_file_is_refused(single, tmp_path):
+    from vengine.report import build_report
+
+    f = tmp_path / "rep"
+    f.write_text("x")
+    with pytest.raises(VengineInputError, match="not a folder"):
+        build_report(single, f)
+    assert f.read_text() == "x"
 
 
 # -------------------------------------------------------------------------------------
