@@ -514,8 +514,8 @@ def run_sweep(
                else _cluster(scheduler, n_local, retries, connect_timeout))
         with ctx as cl:
             n_used = _n_threads(cl)
-            _compute(cl, model, inputs, todo, cycles, step_deg, settings, parts, state,
-                     progress, done, outcomes)
+            _Run(model, inputs, settings, parts, cycles, step_deg, state, progress, done,
+                 outcomes).compute(cl, todo)
     points = _align([done[rpm(w)] for w in sorted(speeds)], notes)
     path = write_results(concat_speeds(points), out)
     return SweepResult(path=path, parts=parts, points=[outcomes[rpm(w)] for w in speeds],
@@ -523,42 +523,59 @@ def run_sweep(
                        n_workers=n_used)
 
 
-def _compute(client, model, inputs, todo, cycles, step_deg, settings, parts, state,
-             progress, done, outcomes) -> None:
-    from distributed import as_completed
+@dataclass
+class _Run:
+    """The driver's side of one sweep call: submit the speeds, save each as it finishes."""
 
-    from vengine.results.dataset import write_results
+    model: Any
+    inputs: str
+    settings: str
+    parts: Path
+    cycles: int | None
+    step_deg: float | None
+    state: SweepProgress
+    progress: Callable[[SweepProgress], None] | None
+    done: dict[float, Any]
+    outcomes: dict[float, PointResult]
 
-    threads = _n_threads(client)
-    futures = {}
-    for w in todo:
-        f = client.submit(run_point, model.source, model.model_hash, w, cycles, step_deg,
-                          settings, inputs, pure=False,
-                          key=f"vengine-speed-{rpm(w):g}rpm-{os.urandom(4).hex()}")
-        futures[f] = w
-    pending = len(futures)
-    state.running = min(pending, threads)
-    if progress is not None:
-        progress(state)
-    for fut in as_completed(futures):
-        w = futures[fut]
+    def compute(self, client, todo: list[float]) -> None:
+        from distributed import as_completed
+
+        m = self.model
+        futures = {client.submit(run_point, m.source, m.model_hash, w, self.cycles,
+                                 self.step_deg, self.settings, self.inputs, pure=False,
+                                 key=f"vengine-speed-{rpm(w):g}rpm-{os.urandom(4).hex()}"): w
+                   for w in todo}
+        threads = _n_threads(client)
+        self._report(min(len(futures), threads), "")
+        try:
+            for k, fut in enumerate(as_completed(futures), start=1):
+                self._save(fut, futures[fut])
+                self._report(min(len(futures) - k, threads), self.state.last)
+        except BaseException:  # Ctrl-C: stop the cluster's work; saved parts stay
+            client.cancel(list(futures), force=True)
+            raise
+
+    def _save(self, fut, w: float) -> None:
+        from vengine.results.dataset import write_results
+
         r = rpm(w)
         try:
             ds = fut.result()
-        except Exception as exc:  # the task itself failed (worker lost, file changed…)
+        except Exception as exc:  # the task itself failed (worker lost, file changed, ...)
             msg = _error_text(exc)
             if type(exc).__name__ == "KilledWorker":
                 msg = f"workers died running this speed, gave up: {msg}"
-            ds = _point_dataset(model, None, {}, r, settings, msg, inputs)
+            ds = _point_dataset(self.model, None, {}, r, self.settings, msg, self.inputs)
         fut.release()
-        write_results(ds, parts / part_name(r))
-        done[r] = ds
-        outcomes[r] = _outcome(ds, "computed")
-        pending -= 1
-        state.done += 1
-        state.failed += outcomes[r].failed
-        state.running = min(pending, threads)
-        state.last = (f"{r:g} rpm failed: {outcomes[r].error}" if outcomes[r].failed
-                      else f"{r:g} rpm done")
-        if progress is not None:
-            progress(state)
+        write_results(ds, self.parts / part_name(r))
+        self.done[r] = ds
+        out = self.outcomes[r] = _outcome(ds, "computed")
+        self.state.done += 1
+        self.state.failed += out.failed
+        self.state.last = f"{r:g} rpm failed: {out.error}" if out.failed else f"{r:g} rpm done"
+
+    def _report(self, running: int, last: str) -> None:
+        self.state.running = running
+        if self.progress is not None:
+            self.progress(self.state)

@@ -160,7 +160,7 @@ def _sweep(model: Path, spec: str, cycles: int | None, step: str | None, out: Pa
         TimeRemainingColumn,
     )
 
-    from vengine.sweep import parse_speeds, run_sweep
+    from vengine.sweep import parse_speeds, parts_folder, run_sweep
 
     ws = parse_speeds(spec, "--speeds")
     step_deg = None if step is None else float(to_si(step, "rad", "--step") * 57.29577951308232)
@@ -172,12 +172,17 @@ def _sweep(model: Path, spec: str, cycles: int | None, step: str | None, out: Pa
 
         def progress(p):
             bar.update(task, completed=p.done, running=p.running, failed=p.failed)
-            if p.last and "failed" in p.last:
+            if " failed: " in p.last:
                 bar.console.print(f"[red]{p.last}")
 
-        res = run_sweep(model, ws, cycles=cycles, step_deg=step_deg, out=out,
-                        scheduler=scheduler, n_workers=workers, progress=progress,
-                        overwrite=overwrite)
+        try:
+            res = run_sweep(model, ws, cycles=cycles, step_deg=step_deg, out=out,
+                            scheduler=scheduler, n_workers=workers, progress=progress,
+                            overwrite=overwrite)
+        except KeyboardInterrupt:
+            typer.echo(f"interrupted: the speeds done are kept in {parts_folder(out)}; the "
+                       "same command resumes the sweep", err=True)
+            raise typer.Exit(code=130) from None
     for note in res.notes:
         typer.echo(note)
     conv = sum(p.converged for p in res.points)
