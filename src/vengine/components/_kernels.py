@@ -163,7 +163,77 @@ def subtract_product(J, rows, cols, G, M):
 
 # --- batched connectors (one call for all instances of a type; see System) --------------
 # Each is the compiled twin of a loop over the members' own ``residual`` (imposed frame):
-# ``tests/unit/components/test_batched.py`` checks they agree.
+# ``tests/unit/components/test_batched.py`` checks they agree. The crank–crank Jacobian
+# blocks of all members are one product ``G J`` with ``G = [A_1ᵀ … A_Mᵀ]`` (n × 3M) and
+# the members' force derivatives stacked (3M × n), scattered once.
+
+
+@njit(cache=True)
+def node_kinematics_into(th, om, al, x0, T, q, w, wd, p, pd, pdd, A, Bq, Bw, C):
+    """:func:`node_kinematics` into given buffers (p, ṗ, p̈: (3,); the maps: 3×n)."""
+    c, s = np.cos(th), np.sin(th)
+    n = T.shape[1]
+    r0, r1, r2 = x0[0], x0[1], x0[2]
+    tw0 = tw1 = tw2 = 0.0
+    td0 = td1 = td2 = 0.0
+    for j in range(n):
+        t0, t1, t2 = T[0, j], T[1, j], T[2, j]
+        r0 += t0 * q[j]
+        r1 += t1 * q[j]
+        r2 += t2 * q[j]
+        tw0 += t0 * w[j]
+        tw1 += t1 * w[j]
+        tw2 += t2 * w[j]
+        td0 += t0 * wd[j]
+        td1 += t1 * wd[j]
+        td2 += t2 * wd[j]
+        A[0, j] = t0
+        A[1, j] = c * t1 - s * t2
+        A[2, j] = s * t1 + c * t2
+        b1 = -s * t1 - c * t2
+        b2 = c * t1 - s * t2
+        Bq[0, j] = 0.0
+        Bq[1, j] = om * b1
+        Bq[2, j] = om * b2
+        Bw[0, j] = 0.0
+        Bw[1, j] = 2.0 * om * b1
+        Bw[2, j] = 2.0 * om * b2
+        C[0, j] = 0.0
+        C[1, j] = al * b1 + om * om * (-c * t1 + s * t2)
+        C[2, j] = al * b2 + om * om * (-s * t1 - c * t2)
+    p[0] = r0
+    p[1] = c * r1 - s * r2
+    p[2] = s * r1 + c * r2
+    rs1, rs2 = -s * r1 - c * r2, c * r1 - s * r2  # R S r
+    rss1, rss2 = -c * r1 + s * r2, -s * r1 - c * r2  # R S S r
+    pd[0] = tw0
+    pd[1] = (c * tw1 - s * tw2) + om * rs1
+    pd[2] = (s * tw1 + c * tw2) + om * rs2
+    pdd[0] = td0
+    pdd[1] = (c * td1 - s * td2) + 2.0 * om * (-s * tw1 - c * tw2) + al * rs1 + om * om * rss1
+    pdd[2] = (s * td1 + c * td2) + 2.0 * om * (c * tw1 - s * tw2) + al * rs2 + om * om * rss2
+
+
+@njit(cache=True)
+def _gather_crank(y, ydot, iq, iw):
+    n = iq.shape[0]
+    q = np.empty(n)
+    w = np.empty(n)
+    wd = np.empty(n)
+    for j in range(n):
+        q[j] = y[iq[j]]
+        w[j] = y[iw[j]]
+        wd[j] = ydot[iw[j]]
+    return q, w, wd
+
+
+@njit(cache=True)
+def _scatter_sub(J, rows, cols, K):
+    """``J[rows, cols] −= K``."""
+    for a in range(rows.shape[0]):
+        ra = rows[a]
+        for b in range(cols.shape[0]):
+            J[ra, cols[b]] -= K[a, b]
 
 
 @njit(cache=True)
@@ -177,27 +247,33 @@ def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_blo
     ``E[k]``: rows ``e_c``, ``e_n``; ``PAR[k]`` as :func:`rod_force_and_derivatives`;
     ``PG[k]``: gas pressure."""
     n = iq.shape[0]
-    q = np.empty(n)
-    w = np.empty(n)
-    wd = np.empty(n)
-    for j in range(n):
-        q[j] = y[iq[j]]
-        w[j] = y[iw[j]]
-        wd[j] = ydot[iw[j]]
+    M = X0.shape[0]
+    q, w, wd = _gather_crank(y, ydot, iq, iw)
+    p = np.empty(3)
+    pd = np.empty(3)
+    pdd = np.empty(3)
+    A = np.empty((3, n))
+    Bq = np.empty((3, n))
+    Bw = np.empty((3, n))
+    C = np.empty((3, n))
+    G = np.empty((n, 3 * M))  # [A_1ᵀ … A_Mᵀ]
+    Jq = np.empty((3 * M, n))  # ∂f/∂p A + ∂f/∂ṗ Bq + ∂f/∂p̈ C, stacked
+    Jw = np.empty((3 * M, n))  # ∂f/∂ṗ A + ∂f/∂p̈ Bw
+    Jwd = np.empty((3 * M, n))  # ∂f/∂p̈ A
     x = np.empty(6)
     Q = np.empty(2)
     D = np.empty((2, 6))
     Df = np.empty((3, 3, 3))  # ∂f/∂(p, ṗ, p̈): Eᵀ D[:, 2i:2i+2] E
-    Jq = np.empty((3, n))
-    Jw = np.empty((3, n))
-    Jwd = np.empty((3, n))
     f = np.empty(3)
     dW = np.empty((6, 6))
     Wx = np.empty((6, 6))  # Zᵀ dW: wrench on the block rows, per x
     Wk = np.empty((3, 6, 3))  # (Zᵀ dW)[:, 2i:2i+2] E
     wr = np.empty(6)
-    for m in range(X0.shape[0]):
-        p, pd, pdd, A, Bq, Bw, C = node_kinematics(th, om, al, X0[m], T[m], q, w, wd)
+    Hq = np.zeros((6, n))  # block rows, summed over the members
+    Hw = np.zeros((6, n))
+    Hwd = np.zeros((6, n))
+    for m in range(M):
+        node_kinematics_into(th, om, al, X0[m], T[m], q, w, wd, p, pd, pdd, A, Bq, Bw, C)
         Em = E[m]
         for i in range(2):
             x[i] = Em[i, 0] * p[0] + Em[i, 1] * p[1] + Em[i, 2] * p[2]
@@ -213,8 +289,8 @@ def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_blo
                     for r in range(2):
                         acc += Em[r, a] * (D[r, 2 * i] * Em[0, b] + D[r, 2 * i + 1] * Em[1, b])
                     Df[i, a, b] = acc
-        # Jq = ∂f/∂p A + ∂f/∂ṗ Bq + ∂f/∂p̈ C, Jw = ∂f/∂ṗ A + ∂f/∂p̈ Bw, Jwd = ∂f/∂p̈ A
         for a in range(3):
+            ka = 3 * m + a
             for j in range(n):
                 sq = 0.0
                 sw = 0.0
@@ -223,20 +299,13 @@ def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_blo
                     sq += Df[0, a, b] * A[b, j] + Df[1, a, b] * Bq[b, j] + Df[2, a, b] * C[b, j]
                     sw += Df[1, a, b] * A[b, j] + Df[2, a, b] * Bw[b, j]
                     sd += Df[2, a, b] * A[b, j]
-                Jq[a, j] = sq
-                Jw[a, j] = sw
-                Jwd[a, j] = sd
+                Jq[ka, j] = sq
+                Jw[ka, j] = sw
+                Jwd[ka, j] = sd
+                G[j, ka] = A[a, j]
         # generalised force Q = Aᵀ f on the crank's w rows
-        for ra in range(n):
-            row = iw[ra]
-            F[row] -= A[0, ra] * f[0] + A[1, ra] * f[1] + A[2, ra] * f[2]
-            for cb in range(n):
-                Jy[row, iq[cb]] -= A[0, ra] * Jq[0, cb] + A[1, ra] * Jq[1, cb] \
-                    + A[2, ra] * Jq[2, cb]
-                Jy[row, iw[cb]] -= A[0, ra] * Jw[0, cb] + A[1, ra] * Jw[1, cb] \
-                    + A[2, ra] * Jw[2, cb]
-                Jyd[row, iw[cb]] -= A[0, ra] * Jwd[0, cb] + A[1, ra] * Jwd[1, cb] \
-                    + A[2, ra] * Jwd[2, cb]
+        for j in range(n):
+            F[iw[j]] -= A[0, j] * f[0] + A[1, j] * f[1] + A[2, j] * f[2]
         if not with_block:
             continue
         # liner reaction L (n-momentum of rod + piston) at the pin height s_P, gas on the head
@@ -276,7 +345,6 @@ def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_blo
                 for b in range(3):
                     Wk[i, a, b] = Wx[a, 2 * i] * Em[0, b] + Wx[a, 2 * i + 1] * Em[1, b]
         for a in range(6):
-            row = biw[a]
             for j in range(n):
                 sq = 0.0
                 sw = 0.0
@@ -285,9 +353,16 @@ def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_blo
                     sq += Wk[0, a, b] * A[b, j] + Wk[1, a, b] * Bq[b, j] + Wk[2, a, b] * C[b, j]
                     sw += Wk[1, a, b] * A[b, j] + Wk[2, a, b] * Bw[b, j]
                     sd += Wk[2, a, b] * A[b, j]
-                Jy[row, iq[j]] -= sq
-                Jy[row, iw[j]] -= sw
-                Jyd[row, iw[j]] -= sd
+                Hq[a, j] += sq
+                Hw[a, j] += sw
+                Hwd[a, j] += sd
+    _scatter_sub(Jy, iw, iq, G @ Jq)
+    _scatter_sub(Jy, iw, iw, G @ Jw)
+    _scatter_sub(Jyd, iw, iw, G @ Jwd)
+    if with_block:
+        _scatter_sub(Jy, biw, iq, Hq)
+        _scatter_sub(Jy, biw, iw, Hw)
+        _scatter_sub(Jyd, biw, iw, Hwd)
 
 
 @njit(cache=True)
@@ -300,61 +375,61 @@ def journal_springs_batch(th, om, al, y, ydot, iq, iw, X0, T, K, C, S, with_shel
     ``biq``, ``biw``) and ``−f`` on the shell with the cross Jacobians (the block–block
     terms are constant)."""
     n = iq.shape[0]
-    q = np.empty(n)
-    w = np.empty(n)
-    wd = np.empty(n)
-    for j in range(n):
-        q[j] = y[iq[j]]
-        w[j] = y[iw[j]]
-        wd[j] = ydot[iw[j]]
+    M = X0.shape[0]
+    q, w, wd = _gather_crank(y, ydot, iq, iw)
+    p = np.empty(3)
+    pd = np.empty(3)
+    pdd = np.empty(3)
+    A = np.empty((3, n))
+    Bq = np.empty((3, n))
+    Bw = np.empty((3, n))
+    Cq = np.empty((3, n))
+    G = np.empty((n, 3 * M))  # [A_1ᵀ … A_Mᵀ]
+    H = np.zeros((6, 3 * M))  # [Z_t,1ᵀ … Z_t,Mᵀ]: the shells' rows
+    Jq = np.empty((3 * M, n))  # ∂f/∂q = −kS A − cS Bq, stacked
+    Jw = np.empty((3 * M, n))  # ∂f/∂w = −cS A
+    Kb = np.zeros((3 * M, 6))  # ∂f/∂q_b = kS Z_t
+    Cb = np.zeros((3 * M, 6))  # ∂f/∂w_b = cS Z_t
     f = np.empty(3)
     d = np.empty(3)
     dd = np.empty(3)
-    Jq = np.empty((3, n))  # ∂f/∂q = −kS A − cS Bq
-    Jw = np.empty((3, n))  # ∂f/∂w = −cS A
-    for m in range(X0.shape[0]):
-        p, pd, pdd, A, Bq, Bw, Cq = node_kinematics(th, om, al, X0[m], T[m], q, w, wd)
+    for m in range(M):
+        node_kinematics_into(th, om, al, X0[m], T[m], q, w, wd, p, pd, pdd, A, Bq, Bw, Cq)
         k, c = K[m], C[m]
         for a in range(3):
             d[a] = p[a] - X0[m, a]
             dd[a] = pd[a]
         if with_shell:
-            G = ZT3[m]
+            ZtT = ZT3[m]
             for a in range(3):
                 for b in range(6):
-                    d[a] -= G[b, a] * y[biq[b]]
-                    dd[a] -= G[b, a] * y[biw[b]]
+                    d[a] -= ZtT[b, a] * y[biq[b]]
+                    dd[a] -= ZtT[b, a] * y[biw[b]]
         for a in range(3):
+            ka = 3 * m + a
             sa = S[m, a]
             f[a] = -sa * (k * d[a] + c * dd[a])
             for j in range(n):
-                Jq[a, j] = -sa * (k * A[a, j] + c * Bq[a, j])
-                Jw[a, j] = -sa * c * A[a, j]
-        for ra in range(n):
-            row = iw[ra]
-            F[row] -= A[0, ra] * f[0] + A[1, ra] * f[1] + A[2, ra] * f[2]
-            for cb in range(n):
-                Jy[row, iq[cb]] -= A[0, ra] * Jq[0, cb] + A[1, ra] * Jq[1, cb] \
-                    + A[2, ra] * Jq[2, cb]
-                Jy[row, iw[cb]] -= A[0, ra] * Jw[0, cb] + A[1, ra] * Jw[1, cb] \
-                    + A[2, ra] * Jw[2, cb]
+                Jq[ka, j] = -sa * (k * A[a, j] + c * Bq[a, j])
+                Jw[ka, j] = -sa * c * A[a, j]
+                G[j, ka] = A[a, j]
+        for j in range(n):
+            F[iw[j]] -= A[0, j] * f[0] + A[1, j] * f[1] + A[2, j] * f[2]
         if not with_shell:
             continue
-        G = ZT3[m]
-        # −f on the shell; ∂f/∂q_b = kS Z_t, ∂f/∂w_b = cS Z_t (crank rows), and the shell
-        # rows through the crank: Z_tᵀ ∂(−f)/∂(q, w)
-        for a in range(6):
-            row = biw[a]
-            F[row] += G[a, 0] * f[0] + G[a, 1] * f[1] + G[a, 2] * f[2]
-            for j in range(n):
-                Jy[row, iq[j]] += G[a, 0] * Jq[0, j] + G[a, 1] * Jq[1, j] \
-                    + G[a, 2] * Jq[2, j]
-                Jy[row, iw[j]] += G[a, 0] * Jw[0, j] + G[a, 1] * Jw[1, j] \
-                    + G[a, 2] * Jw[2, j]
-        for ra in range(n):
-            row = iw[ra]
-            for b in range(6):
-                g = A[0, ra] * S[m, 0] * G[b, 0] + A[1, ra] * S[m, 1] * G[b, 1] \
-                    + A[2, ra] * S[m, 2] * G[b, 2]
-                Jy[row, biq[b]] -= k * g
-                Jy[row, biw[b]] -= c * g
+        ZtT = ZT3[m]
+        for b in range(6):
+            F[biw[b]] += ZtT[b, 0] * f[0] + ZtT[b, 1] * f[1] + ZtT[b, 2] * f[2]
+            for a in range(3):
+                H[b, 3 * m + a] = ZtT[b, a]
+                Kb[3 * m + a, b] = k * S[m, a] * ZtT[b, a]
+                Cb[3 * m + a, b] = c * S[m, a] * ZtT[b, a]
+    _scatter_sub(Jy, iw, iq, G @ Jq)
+    _scatter_sub(Jy, iw, iw, G @ Jw)
+    if with_shell:
+        # crank rows through the shell (Aᵀ ∂f/∂(q_b, w_b)), shell rows through the crank
+        # (−Z_tᵀ ∂f/∂(q, w))
+        _scatter_sub(Jy, iw, biq, G @ Kb)
+        _scatter_sub(Jy, iw, biw, G @ Cb)
+        _scatter_sub(Jy, biw, iq, -(H @ Jq))
+        _scatter_sub(Jy, biw, iw, -(H @ Jw))

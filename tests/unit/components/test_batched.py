@@ -44,3 +44,18 @@ def test_batched_evaluation_matches_components(block):
 def test_free_frame_is_evaluated_per_component():
     engine = build_engine(_model(mode="governor"))
     assert len(engine.system._plan) == len(engine.system.components)
+
+
+def test_node_kinematics_into_matches_node_kinematics():
+    from vengine.components._kernels import node_kinematics, node_kinematics_into
+
+    rng = np.random.default_rng(5)
+    n = 9
+    T = rng.normal(size=(3, n))
+    x0 = rng.normal(size=3)
+    q, w, wd = rng.normal(size=(3, n))
+    ref = node_kinematics(0.7, 230.0, 15.0, x0, T, q, w, wd)
+    out = [np.empty(3) for _ in range(3)] + [np.empty((3, n)) for _ in range(4)]
+    node_kinematics_into(0.7, 230.0, 15.0, x0, T, q, w, wd, *out)
+    for a, b in zip(ref, out, strict=True):
+        np.testing.assert_allclose(b, a, rtol=1e-13, atol=1e-13 * np.abs(a).max())
