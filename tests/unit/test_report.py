@@ -276,7 +276,13 @@ def test_matching_model_adds_model_data_and_balancing(tmp_path):
     assert f"{m.cylinders.bore * 1e3:.4g} mm" in model
     assert "-".join(map(str, m.cylinders.firing_order)) in model
     assert f"{m.piston.mass:.4g} kg" in model
-    assert 'id="balancing"' in page and "balancing-table" in page
+    bal = page.split('class="grid balancing-table"')[1].split("</table>")[0]
+    rows = {r.split("<td>")[1].split("<")[0]: [c.split("<")[0] for c in r.split("<td>")[2:]]
+            for r in bal.split("<tr>")[2:]}
+    # an inline-6 has no free 1st/2nd-order forces or moments (round-off shows as 0) and
+    # a 6th-order vertical force
+    assert rows["1"] == ["0"] * 4 and rows["2"] == ["0"] * 4
+    assert float(rows["6"][0]) > 0
     assert "(--no-modes)" in page
 
 

@@ -477,8 +477,14 @@ def balancing_section(ctx: Context) -> Section | None:
     res = model_balancing(ctx.model, ctx.speed / RPM)
     sec = Section("balancing", "Balancing (free forces and moments)")
     rows = []
+    # round-off shows as 0: below 1e-9 of one crank's inertia force m r ω² (moment: × r)
+    m = ctx.model
+    r = 0.5 * m.cylinders.stroke
+    f_ref = (m.piston.mass + m.conrod.mass) * r * (ctx.speed / RPM) ** 2
+    f_tol, m_tol = 1e-9 * f_ref, 1e-9 * f_ref * r
     for i, k in enumerate(res.orders):
         f, mo = np.abs(res.force[i]), np.abs(res.moment[i])
+        f, mo = np.where(f < f_tol, 0.0, f), np.where(mo < m_tol, 0.0, mo)
         rows.append((f"{k:g}", *[f"{v:.4g}" for v in f[1:]], *[f"{v:.4g}" for v in mo[1:]]))
     sec.html.append(grid_table(("order", "|F_y| [N]", "|F_z| [N]", "|M_y| [N m]",
                                 "|M_z| [N m]"), rows, cls="grid balancing-table"))
@@ -577,6 +583,7 @@ def campbell_section(ctx: Context) -> Section | None:
     fig.update_layout(**layout(f"Campbell diagram of the pulley angular velocity "
                                f"[dB re {ref:g} rad/s]", "engine speed [rpm]",
                                "frequency [Hz]"))
+    fig.update_layout(legend=dict(orientation="h", y=-0.18), height=500)
     shown = cb.where(cb >= lo)
     sec.figures.append(FigureItem("campbell", lambda: campbell_figure(
         shown, order_lines=lines, natural_frequencies=nat, vmin=lo, vmax=top), fig))
