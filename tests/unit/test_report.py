@@ -308,6 +308,14 @@ def test_run_report_option_helper(tmp_path):
     assert not (tmp_path / "r_report").exists()
 
 
+def test_unwritable_out_is_a_clear_message(single, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    r = runner.invoke(app, ["report", str(single), "--out", str(blocker / "rep"), "--no-png"])
+    assert r.exit_code == 2 and "cannot write there" in r.output, r.output
+    assert "Traceback" not in r.output
+
+
 def test_out_that_is_a_file_is_refused(single, tmp_path):
     from vengine.report import build_report
 

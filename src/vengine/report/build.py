@@ -146,8 +146,11 @@ def build_report(results_path: str | os.PathLike[str], out_dir: str | os.PathLik
 
     from vengine.report.html import render_page
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    except OSError as exc:
+        raise VengineFileError(f"--out {str(out)!r}: cannot write there ({exc})") from None
     try:
         names: list[str] = []
         png_names: dict[str, str] = {}
@@ -170,6 +173,8 @@ def build_report(results_path: str | os.PathLike[str], out_dir: str | os.PathLik
                     "files": [*names, MANIFEST]}
         (tmp / MANIFEST).write_text(json.dumps(manifest, indent=2) + "\n")
         _install(tmp, out, [*names, MANIFEST])
+    except OSError as exc:
+        raise VengineFileError(f"--out {str(out)!r}: cannot write the report ({exc})") from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return Report(out, out / PAGE, tuple(out / n for n in names if n.endswith(".png")),
