@@ -261,17 +261,8 @@ def _big_end_bearing(model: EngineModel, name: str, pin, shell):
 
 
 def _hydrodynamic_bearing(model: EngineModel, name: str, node, shell=None):
-    try:
-        from vengine.components.journal_bearing import hydrodynamic_main_bearing
-    except ImportError:  # pragma: no cover - until the connector lands
-        raise VengineInputError(f"{model.source}: main_bearings.model = 'hydrodynamic' is not "
-                                "available in this build; use model = 'linear'") from None
-    if shell is None:
-        return hydrodynamic_main_bearing(model, name, node)
-    import inspect
+    """HD main bearing: crank journal node in the block (``shell``: the block port at the
+    journal's rest position) or in a fixed bore (``shell=None``)."""
+    from vengine.components.journal_bearing import hydrodynamic_main_bearing
 
-    if "shell" not in inspect.signature(hydrodynamic_main_bearing).parameters:
-        raise VengineInputError(f"{model.source}: hydrodynamic main bearings on a [block] "
-                                "are not available in this build; use model = 'linear' or "
-                                "remove [block]")
     return hydrodynamic_main_bearing(model, name, node, shell=shell)
