@@ -29,8 +29,10 @@ HASH = "f" * 64
 STEP = 4.0  # deg
 
 
-def synthetic(rpm: float, model_hash: str = HASH, attrs: dict | None = None):
-    """One speed: pulley speed with order 3 (largest, grows with speed) and order 1.5."""
+def synthetic(rpm: float, model_hash: str = HASH, attrs: dict | None = None,
+              crank_only: bool = False):
+    """One speed: pulley speed with order 3 (largest, grows with speed) and order 1.5.
+    ``crank_only``: just the crankshaft channels (fewer figures, a quicker report)."""
     a = np.arange(0.0, 720.0, STEP)
     th = np.radians(a)
     w = rpm * np.pi / 30
@@ -58,6 +60,8 @@ def synthetic(rpm: float, model_hash: str = HASH, attrs: dict | None = None):
         "mount_2.force_y": 2000 + 200 * np.cos(3 * th),
     }
     t = a / (6.0 * rpm)
+    if crank_only:
+        ch = {k: v for k, v in ch.items() if k.startswith("crank.")}
     return from_samples(a, t, ch, KINDS, rpm, model_hash=model_hash,
                         solver_settings={"step_deg": STEP, "rho_inf": 0.8},
                         wall_time_s=rpm / 100, converged=rpm < 2000, cycles=4,
@@ -74,7 +78,8 @@ def single(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory) -> Path:
     p = tmp_path_factory.mktemp("res") / "sweep.nc"
-    write_results(concat_speeds([synthetic(n) for n in (1000.0, 1500.0, 2000.0, 2500.0)]), p)
+    write_results(concat_speeds([synthetic(n, crank_only=True)
+                                 for n in (1000.0, 1500.0, 2000.0, 2500.0)]), p)
     return p
 
 
@@ -297,7 +302,8 @@ def test_run_report_option_helper(tmp_path):
         shutil.copy(src / name, tmp_path / name)
     m = load_engine(tmp_path / "engine.toml")
     res = tmp_path / "r.nc"
-    write_results(synthetic(1800.0, m.model_hash, {"model_file": m.source}), res)
+    write_results(synthetic(1800.0, m.model_hash, {"model_file": m.source}, crank_only=True),
+                  res)
     _report(res, False, None, tmp_path / "engine.toml")
     assert not (tmp_path / "r_report").exists()
     _report(res, False, tmp_path / "elsewhere", tmp_path / "engine.toml")
@@ -338,14 +344,27 @@ needs_chromium = pytest.mark.skipif(
 CONSOLE = re.compile(r":CONSOLE[(:]")
 
 
-def _chromium(page: Path, tmp: Path, *args: str) -> subprocess.CompletedProcess:
+def _start(page: Path, tmp: Path, *args: str) -> subprocess.Popen:
     """Headless Chromium on ``page`` with a fresh profile and no network activity."""
     profile = Path(tempfile.mkdtemp(dir=tmp))
     cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
            "--no-first-run", "--disable-background-networking", "--disable-component-update",
            "--disable-sync", f"--user-data-dir={profile}", "--enable-logging=stderr", "--v=0",
            "--virtual-time-budget=15000", *args, page.as_uri()]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=90, check=False)
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait(proc: subprocess.Popen) -> subprocess.CompletedProcess:
+    try:
+        out, err = proc.communicate(timeout=90)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def _chromium(page: Path, tmp: Path, *args: str) -> subprocess.CompletedProcess:
+    return _wait(_start(page, tmp, *args))
 
 
 @needs_chromium
@@ -362,7 +381,11 @@ def test_page_renders_in_chromium(single_report, tmp_path):
     from PIL import Image
 
     n_fig = len(single_report.pngs)
-    r = _chromium(single_report.html, tmp_path, "--dump-dom")
+    shot = tmp_path / "shot.png"
+    dump = _start(single_report.html, tmp_path, "--dump-dom")  # both at once
+    snap = _start(single_report.html, tmp_path, "--window-size=1280,2600",
+                  f"--screenshot={shot}", "--hide-scrollbars")
+    r, r_shot = _wait(dump), _wait(snap)
     assert r.returncode == 0, r.stderr[-2000:]
     console = [ln for ln in r.stderr.splitlines() if CONSOLE.search(ln)]
     assert not console, "console messages:\n" + "\n".join(console)
@@ -371,10 +394,7 @@ def test_page_renders_in_chromium(single_report, tmp_path):
     assert dom.count('class="main-svg"') >= 2 * n_fig
     assert dom.count('class="trace ') >= n_fig  # plotly drew the traces (scatter, bars)
     assert dom.count('class="js-line"') >= n_fig - 1  # lines with their path
-    shot = tmp_path / "shot.png"
-    r = _chromium(single_report.html, tmp_path, "--window-size=1280,2600",
-                  f"--screenshot={shot}", "--hide-scrollbars")
-    assert shot.is_file(), r.stderr[-2000:]
+    assert shot.is_file(), r_shot.stderr[-2000:]
     img = np.asarray(Image.open(shot).convert("RGB"), dtype=int)
     assert img.shape[:2] == (2600, 1280)
     non_white = np.any(img < 235, axis=2).mean()
