@@ -145,10 +145,6 @@ class CrankSlider:
     def batch(cls, members):
         return CrankSliderBatch.build(members)
 
-    def _cyl(self, p, pd, pdd):
-        E = np.array([self.ec, self.en])
-        return E @ p, E @ pd, E @ pdd
-
     def gas_pressure(self, t: float, y: np.ndarray | None = None) -> float:
         """p_gas at the cylinder's cycle angle; ``pressure(φ, Ω)`` gets the frame speed."""
         th, om, _ = self.pin.crank.frame(t, y, None)
@@ -231,20 +227,22 @@ class CrankSlider:
                            + g.conrod_inertia * (wd / r) ** 2)
 
     def outputs(self, t, y, ydot) -> dict[str, float]:
-        kin = self.pin.kinematics(t, y, ydot)
-        p, pd, pdd = kin[:3]
-        (s, w), (sd, wd), (sdd, wdd) = self._cyl(p, pd, pdd)
+        p, pd, pdd = self.pin.kinematics(t, y, ydot)[:3]
+        E = self._E
+        (s, w), (sd, wd), (sdd, wdd) = (E @ p).tolist(), (E @ pd).tolist(), (E @ pdd).tolist()
         pg = self.gas_pressure(t, y)
         Qs, Qw, sP, N, Fc = rod_force(self.g, s, w, sd, wd, sdd, wdd, pg)
-        Qs_g, Qw_g, *_ = rod_force(self.g, s, w, 0.0 * sd, 0.0 * wd, 0.0 * sdd, 0.0 * wdd, pg)
-        f = Qs * self.ec + Qw * self.en
-        fg = Qs_g * self.ec + Qw_g * self.en
-        torque = float(np.cross(p, f)[0])
-        gas_torque = float(np.cross(p, fg)[0])
+        Qs_g, Qw_g, *_ = rod_force(self.g, s, w, 0.0, 0.0, 0.0, 0.0, pg)
+        (_, c1, c2), (_, n1, n2), (_, p1, p2) = self.ec.tolist(), self.en.tolist(), p.tolist()
+
+        def torque_x(a, b):  # (p × (a e_c + b e_n))_x
+            return p1 * (a * c2 + b * n2) - p2 * (a * c1 + b * n1)
+
+        torque = float(torque_x(Qs, Qw))
+        gas_torque = float(torque_x(Qs_g, Qw_g))
         return {"pressure": pg, "piston_position": float(sP), "side_force": float(N),
                 "rod_force": float(Fc), "torque": torque, "gas_torque": gas_torque,
                 "inertia_torque": torque - gas_torque}
-
 
 class CrankSliderBatch:
     """All crank sliders of one crank (and block) in one compiled call
