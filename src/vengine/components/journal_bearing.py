@@ -313,7 +313,15 @@ def cached_database(width_ratio: float, grid: DatabaseGrid | None = None,
     root = Path(folder or os.environ.get("VENGINE_CACHE", Path.home() / ".cache" / "vengine"))
     path = root / "bearings" / f"bd_{width_ratio:.4f}_{digest}.h5"
     if not path.is_file():
+        import sys
+        import time
+
+        print(f"vengine: building the bearing database for B/D = {width_ratio:.4f} "
+              f"(once; cached as {path})", file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
         save_database(path, build_database([float(width_ratio)], grid, s))
+        print(f"vengine: bearing database built in {time.perf_counter() - t0:.0f} s",
+              file=sys.stderr, flush=True)
     return load_database(path)
 
 
