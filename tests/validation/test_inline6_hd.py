@@ -195,7 +195,8 @@ def test_peak_main_load_against_hand_estimate(model, run, k):
 
 
 @pytest.mark.xfail(strict=True, reason="main 4 (between pins 3 and 4, same throw angle) "
-                   "carries ~0.45 of the rigid continuous-beam share; not explained yet "
+                   "carries ~0.5 of the rigid continuous-beam share, also on the 1e9 N/m "
+                   "stand-ins: a cranktrain-model property, not explained yet "
                    "(examples/inline6/NOTES.md)")
 def test_peak_centre_main_load_against_hand_estimate(model, run):
     _, res = run
