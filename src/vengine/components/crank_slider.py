@@ -269,6 +269,7 @@ class CrankSliderBatch:
             self.ZT = np.zeros((k, 6, 6))
             self.biw = np.zeros(6, dtype=np.int64)
         self.PG = np.empty(k)
+        self._pg_at = None
         self.iq = np.asarray(self.crank.iq, dtype=np.int64)
         self.iw = np.asarray(self.crank.iw, dtype=np.int64)
         self._cycle = 4.0 * np.pi
@@ -283,8 +284,12 @@ class CrankSliderBatch:
     def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
         th, om, al = self.crank.frame(t, y, ydot)
         PG = self.PG
-        for i, c in enumerate(self.members):
-            PG[i] = c.pressure((th - c.firing_angle) % self._cycle, om)
+        # p_gas(φ, Ω) is a function of the frame only: the Newton iterations of a step share it
+        at = (th, om, *[c.pressure for c in self.members])
+        if at != self._pg_at:
+            for i, c in enumerate(self.members):
+                PG[i] = c.pressure((th - c.firing_angle) % self._cycle, om)
+            self._pg_at = at
         crank_sliders_batch(float(th), float(om), float(al), y, ydot, self.iq, self.iw,
                             self.X0, self.T, self.E, self.PAR, PG, self.with_block,
                             self.ARMS, self.ZT, self.biw, F, Jy, Jyd)

@@ -59,3 +59,17 @@ def test_node_kinematics_into_matches_node_kinematics():
     node_kinematics_into(0.7, 230.0, 15.0, x0, T, q, w, wd, *out)
     for a, b in zip(ref, out, strict=True):
         np.testing.assert_allclose(b, a, rtol=1e-13, atol=1e-13 * np.abs(a).max())
+
+
+def test_batched_crank_sliders_follow_a_new_pressure_function():
+    engine = build_engine(_model())
+    batched = engine.system
+    reference = System(batched.components, batch=False)
+    y = batched.initial_state()
+    yd = np.zeros_like(y)
+    batched.evaluate(1e-3, y, yd)  # gas pressures of this frame position cached
+    for c in engine.cylinders:
+        c.pressure = lambda phi, omega: 2e5  # motored at boost pressure
+    ref = reference.evaluate(1e-3, y, yd)[0].copy()
+    new = batched.evaluate(1e-3, y, yd)[0].copy()
+    np.testing.assert_allclose(new, ref, rtol=0.0, atol=1e-12 * np.abs(ref).max())
