@@ -279,9 +279,15 @@ class CrankSliderBatch:
         crank = members[0].pin.crank
         if crank.free or any(c.pin.crank is not crank for c in members):
             return None
+        if not _twinned(members):
+            return None
         return cls(members)
 
     def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
+        if CrankSlider.residual is not _TWIN:  # replaced after the build (tests): the members
+            for c in self.members:
+                c.residual(t, y, ydot, F, Jy, Jyd)
+            return
         th, om, al = self.crank.frame(t, y, ydot)
         PG = self.PG
         # p_gas(φ, Ω) is a function of the frame only: the Newton iterations of a step share it
@@ -293,3 +299,14 @@ class CrankSliderBatch:
         crank_sliders_batch(float(th), float(om), float(al), y, ydot, self.iq, self.iw,
                             self.X0, self.T, self.E, self.PAR, PG, self.with_block,
                             self.ARMS, self.ZT, self.biw, F, Jy, Jyd)
+
+
+_TWIN = CrankSlider.residual  # the residual that the group kernel reproduces
+
+
+def _twinned(members) -> bool:
+    """Every member is a plain :class:`CrankSlider` evaluating with its own
+    :meth:`CrankSlider.residual` (not a subclass, nothing patched): only then may the group
+    kernel stand in for them."""
+    return all(type(c) is CrankSlider and "residual" not in vars(c) for c in members) \
+        and CrankSlider.residual is _TWIN

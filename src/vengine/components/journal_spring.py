@@ -144,10 +144,27 @@ class JournalSpringBatch:
             return None
         if any(np.count_nonzero(s.S - np.diag(np.diag(s.S))) for s in members):
             return None  # the kernel takes a diagonal S
+        if not _twinned(members):
+            return None
         return cls(members)
 
     def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
+        if JournalSpring.residual is not _TWIN:  # replaced after the build (tests): the members
+            for c in self.members:
+                c.residual(t, y, ydot, F, Jy, Jyd)
+            return
         th, om, al = self.crank.frame(t, y, ydot)
         journal_springs_batch(float(th), float(om), float(al), y, ydot, self.iq, self.iw,
                               self.X0, self.T, self.K, self.C, self.S, self.with_shell,
                               self.ZT3, self.biq, self.biw, F, Jy, Jyd)
+
+
+_TWIN = JournalSpring.residual  # the residual that the group kernel reproduces
+
+
+def _twinned(members) -> bool:
+    """Every member is a plain :class:`JournalSpring` evaluating with its own
+    :meth:`JournalSpring.residual` (not a subclass, nothing patched): only then may the group
+    kernel stand in for them."""
+    return all(type(c) is JournalSpring and "residual" not in vars(c) for c in members) \
+        and JournalSpring.residual is _TWIN

@@ -73,3 +73,21 @@ def test_batched_crank_sliders_follow_a_new_pressure_function():
     ref = reference.evaluate(1e-3, y, yd)[0].copy()
     new = batched.evaluate(1e-3, y, yd)[0].copy()
     np.testing.assert_allclose(new, ref, rtol=0.0, atol=1e-12 * np.abs(ref).max())
+
+
+def test_a_replaced_residual_is_called_not_the_group_kernel(monkeypatch):
+    from vengine.components.crank_slider import CrankSlider
+
+    engine = build_engine(_model())
+    calls = []
+    original = CrankSlider.residual
+
+    def spy(self, *args):
+        calls.append(self.name)
+        return original(self, *args)
+
+    monkeypatch.setattr(CrankSlider, "residual", spy)
+    y = engine.system.initial_state()
+    engine.system.evaluate(0.0, y, np.zeros_like(y))
+    assert calls == [c.name for c in engine.cylinders]
+    assert len(build_engine(_model()).system._plan) == len(engine.system._plan) + 5
