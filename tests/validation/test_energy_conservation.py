@@ -1,14 +1,25 @@
 """Energy of a free run (issue 4): the inline-6 cranktrain with gas, damping and the HD
 bearings replaced by linear springs, spinning freely from 2200 rpm. The total energy (crank
-kinetic + elastic, con-rods and pistons, springs, front-end inertia) must stay constant;
-the integrator runs without numerical dissipation (ρ∞ = 1: the midpoint/trapezoidal rule,
-whose energy error on a nonlinear system is bounded, not drifting).
+kinetic + elastic with the rotating-frame terms, con-rods and pistons with their exact
+kinematics, springs, front-end inertia) must stay constant; the integrator runs without
+numerical dissipation (ρ∞ = 1: αm = αf = γ = ½, i.e. the implicit midpoint rule on
+``F(t, y, ẏ) = 0``, whose energy error on a nonlinear system is O(h²) and bounded).
 
-Measured (2 cycles): max |E/E0 − 1| = 3.1e-6 at 1° steps, 3.7e-6 at 0.5° and 3.6e-6 at
-0.25° with all six cylinders; with one cylinder 2.1e-6, 6.8e-7, 3.1e-7 at 2°, 1°, 0.5°.
-The issue's target of 1e-6 over 10 cycles is therefore NOT met yet with six cylinders:
-the error is bounded but does not fall like h² (see the closing note). What is asserted
-here is what must hold regardless: no secular drift over 10 cycles and a small bound.
+Measured now (max |E/E0 − 1|, six cylinders, rtol 1e-9): 4.8e-6, 1.2e-6, 3.0e-7 over one
+cycle at 2°, 1°, 0.5° — the h² of the integrator (ratio 3.9–4.1); 1.29e-6 over ten cycles
+at 1° and 3.1e-7 over ten cycles at 0.5°, no drift. The issue's 1e-6 over ten cycles is
+therefore met from 0.5° steps; at 1° the remaining
+1.2e-6 is the midpoint rule's O(h²) error, not a model error.
+
+The earlier note (3.1–3.7e-6, not falling with h) could not be reproduced: the committed
+code before the rotating-frame terms (522e927, with the example crank of that commit)
+gives 1.17e-6 at 1° and 2.9e-7 at 0.5° over two cycles here, i.e. the same h² behaviour.
+Since then the free frame's port Jacobian has also gained its geometric terms
+(``CrankNode._geometric``: ``(∂Aᵀ/∂g) f``), which changes the Newton rate, not the
+converged energy. The energy expression is consistent with the equations: the crank's
+kinetic energy is the Lagrangian the crank rows derive from (including the new
+centrifugal, spin-softening and gyroscopic terms), and the con-rods' is evaluated with the
+same exact kinematics as their forces.
 """
 
 from __future__ import annotations
@@ -49,17 +60,36 @@ def total_energy(system: System, t: float, y: np.ndarray) -> float:
     return sum(c.energy(t, y) for c in system.components if hasattr(c, "energy"))
 
 
-def test_free_run_energy_bounded_without_drift(free_engine):
-    system, omega = free_engine
-    h = np.radians(1.0) / omega
-    n = 10 * 720
-    tr = integrate(system, system.initial_state(), 0.0, h, n, SolverSettings(rho_inf=1.0,
-                                                                             rtol=1e-9))
+def _run(system, omega, deg, cycles):
+    h = np.radians(deg) / omega
+    tr = integrate(system, system.initial_state(), 0.0, h, int(round(cycles * 720 / deg)),
+                   SolverSettings(rho_inf=1.0, rtol=1e-9))
     t, y, _ = tr.arrays()
-    E = np.array([total_energy(system, ti, yi) for ti, yi in zip(t[::10], y[::10],
-                                                                 strict=True)])
+    E = np.array([total_energy(system, ti, yi) for ti, yi in zip(t, y, strict=True)])
+    return y, np.abs(E / E[0] - 1.0)
+
+
+@pytest.fixture(scope="module")
+def ten_cycles(free_engine):
+    system, omega = free_engine
+    return _run(system, omega, 1.0, 10)
+
+
+def test_free_run_energy_bounded_without_drift(ten_cycles):
+    y, err = ten_cycles
     assert y[-1, 0] > 10 * 4 * np.pi * 0.95  # it really turned ~10 cycles
-    err = np.abs(E / E[0] - 1.0)
     half = err.size // 2
-    assert err.max() < 1e-5
+    assert err.max() < 1.5e-6  # measured 1.29e-6 at 1° (the integrator's h² error)
     assert err[half:].max() < 1.5 * err[:half].max()  # bounded: no secular drift
+
+
+def test_energy_error_is_the_integrators_h2_and_meets_1e6(free_engine, ten_cycles):
+    """One cycle at 2°, 1° (the first cycle of the ten-cycle run) and 0.5°: the error
+    falls like h² (midpoint rule), and from 0.5° it is below the issue's 1e-6."""
+    system, omega = free_engine
+    e1 = ten_cycles[1][:721].max()
+    e2 = _run(system, omega, 2.0, 1)[1].max()
+    e05 = _run(system, omega, 0.5, 1)[1].max()
+    assert 3.5 < e2 / e1 < 4.5
+    assert 3.5 < e1 / e05 < 4.5
+    assert e05 < 1e-6
