@@ -22,11 +22,9 @@ Levels reached (2200 rpm, 2° steps, bearings and mounts 1e10 N/m): inline-6 1st
 2nd order 2.4e-3 above ``4 A2 m r ω²``, 6e-4 after extrapolating to rigid bearings and
 mounts (the difference scales with 1/k), 1st order ~1e-10; a constant 40 bar against
 1 bar changes the mount force sum by ~4e-4 of one piston's gas force. What is left
-beyond rounding is the compliance of the springs through the crankshaft component:
-its rotating-frame equations have no centrifugal/Coriolis terms yet (stated limit of
-:mod:`vengine.components.crankshaft`), so a crank displacement fixed in space (µm on
-1e10 N/m) shows a spurious ``m_crank Ω² δ`` inertia force (~10 N here), plus the
-block's own inertia (~4 N at k = 1e10 N/m).
+beyond rounding is the compliance of the springs (it scales with 1/k): the crank and the
+block move by µm on 1e10 N/m springs, and their own inertia forces on that motion add a
+few N to the reactions.
 """
 
 from __future__ import annotations
