@@ -209,3 +209,19 @@ def test_converges_at_2200rpm(model):
     res = run_steady(build_engine(model), cycles=16, step_deg=1.0)
     print(f"change per cycle {np.round(res.change, 5)}")
     assert res.converged
+
+
+@pytest.mark.skipif(not os.environ.get("VENGINE_SLOW"), reason="two steady HD runs "
+                    "(~5 min CPU); set VENGINE_SLOW=1")
+def test_step_convergence_of_6th_order_pulley_speed(model):
+    """Issue 4's step check on the HD example: 1° → 0.5° changes the 6th-order pulley
+    amplitude by < 1 % (measured −0.43 %: 0.8313 vs 0.8349 rad/s)."""
+    from vengine.analysis.orders import order_spectrum
+
+    amp = []
+    for step in (1.0, 0.5):
+        res = run_steady(build_engine(model), cycles=12, step_deg=step)
+        assert res.converged
+        w = res.channels["crankshaft.pulley_angular_velocity"]
+        amp.append(order_spectrum(w, revolutions=2).at(6.0)[0])
+    assert abs(amp[0] / amp[1] - 1.0) < 0.01
