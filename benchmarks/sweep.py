@@ -8,7 +8,8 @@ fresh folder, so nothing is resumed. On a machine shared with other work the tim
 noisy: the load average is printed with them, and the fraction of the sweep's wall time
 that the workers spent in the speeds' own runs (sum of ``run_wall_time`` / (n T_n): what
 the orchestration loses, scheduling, transfer, writing parts, model build and imbalance,
-whatever the machine's load).
+whatever the machine's load), and the CPU share the workers got (their CPU time / (n
+T_n): below 100 % the machine's other load took the rest).
 
 Usage: ``python benchmarks/sweep.py [--speeds 1400:2400:200rpm] [--cycles 4] [--step 1deg]
 [--runs 3] [--workers 1,2] [--model examples/inline6/engine.toml]``
@@ -32,9 +33,10 @@ from vengine.units import to_si
 
 
 def bench(model: str, speeds: list[float], cycles: int, step_deg: float | None, runs: int,
-          n_workers: int) -> tuple[float, list[float], float, list[float]]:
+          n_workers: int) -> tuple[float, list[float], float, list[float], list[float]]:
     """(cluster start-up [s], wall times of the timed sweeps [s], warm-up [s], busy
-    fractions: the speeds' own run times / (workers x sweep wall time))."""
+    fractions: the speeds' own run times / (workers x sweep wall time), CPU shares: CPU
+    time of the worker processes / (workers x sweep wall time))."""
     from distributed import Client, LocalCluster
 
     m = load_engine(model)
@@ -49,17 +51,20 @@ def bench(model: str, speeds: list[float], cycles: int, step_deg: float | None, 
         warm_settings = settings_json(steady_settings(m, 1, 5.0))
         client.run(run_point, m.source, m.model_hash, speeds[0], 1, 5.0, warm_settings)
         warm = time.perf_counter() - t0
-        times, busy = [], []
+        times, busy, cpu = [], [], []
         for _ in range(runs):
             with tempfile.TemporaryDirectory() as d:
+                c0 = sum(client.run(time.process_time).values())
                 t0 = time.perf_counter()
                 res = run_sweep(model, speeds, cycles=cycles, step_deg=step_deg,
                                 out=Path(d) / "sweep.nc", client=client)
                 times.append(time.perf_counter() - t0)
                 busy.append(sum(p.wall_time for p in res.points) / (n_workers * times[-1]))
+                c1 = sum(client.run(time.process_time).values())
+                cpu.append((c1 - c0) / (n_workers * times[-1]))
                 if res.failed:
                     raise SystemExit(f"sweep failed: {[p.error for p in res.failed]}")
-        return start, times, warm, busy
+        return start, times, warm, busy, cpu
     finally:
         client.close()
         cluster.close()
@@ -82,13 +87,14 @@ def main() -> None:
     result = {}
     for n in counts:
         load0 = os.getloadavg()[0]
-        start, times, warm, busy = bench(a.model, speeds, a.cycles, step_deg, a.runs, n)
+        start, times, warm, busy, cpu = bench(a.model, speeds, a.cycles, step_deg, a.runs, n)
         result[n] = statistics.median(times)
         each = ", ".join(f"{t:.2f}" for t in times)
         print(f"{n} worker(s): median {result[n]:.2f} s (runs {each}); cluster start "
               f"{start:.1f} s, warm-up {warm:.1f} s; load average "
               f"{load0:.1f} -> {os.getloadavg()[0]:.1f}; workers busy running speeds "
-              f"{statistics.median(busy):.1%} of the time")
+              f"{statistics.median(busy):.1%} of the time, CPU share of a core each "
+              f"{statistics.median(cpu):.1%}")
     if 1 in result:
         for n in counts:
             if n > 1:
