@@ -1,10 +1,11 @@
-"""The inline-6 example with hydrodynamic big-end bearings (con-rods with their own
-states, components.conrod) in a time run: 2 cycles at 1° steps.
+"""The inline-6 example on its spring main bearings (engine.toml) with the hydrodynamic
+big-end bearings of engine_hd.toml (con-rods with their own states, components.conrod)
+in a time run: 2 cycles at 1° steps.
 
 - the run completes; the big-end films stay open on the centre line (ε < 1) and the
   edge film of the tilted pin (crank bending and the linear main bearings tilt the pins
-  by 3–6·10⁻⁴ rad against the rigid, untilted big ends) dips at most a few tenths of a
-  µm into the contact zone;
+  by ~6·10⁻⁴ rad against the rigid, untilted big ends) stays within the contact
+  threshold band (measured −0.8 µm against h_c = 2.25 µm);
 - the peak big-end load is the firing load: the gas force peak less the inertia of the
   masses the big end carries at firing TDC, within 10 %.
 
@@ -13,19 +14,21 @@ Where the loads are read. Generalized-α satisfies the equations at
 O(a h²) (≈ 2 µm at 1°, a ≈ 3000 m/s²) off the exactly imposed path of the crank pin —
 most of the minimum film — so end-point film loads are off by tens of kN near firing
 (measured here: peaks 79–94 kN at end points against 114 kN at the α points and by
-hand). The checks read the bearings at the α points. ρ∞ = 0.5: with the example's 0.8
-the onset of edge contact rings (MN spikes at end points).
+hand). The checks read the bearings at the α points. ρ∞ = 0.5, as in engine_hd.toml:
+with 0.8 a big end leaving edge contact rings (a 455 kN one-sample spike at an α point
+in the HD example; examples/inline6/NOTES.md).
 """
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from vengine.build import build_engine, gas_pressure
-from vengine.model.engine import HydrodynamicBearings, Oil, load_engine
+from vengine.model.engine import HydrodynamicBearings, load_engine
 from vengine.solver.generalized_alpha import SolverSettings, integrate
 
 EXAMPLE = "examples/inline6/engine.toml"
@@ -33,13 +36,11 @@ SETTINGS = SolverSettings(rho_inf=0.5, rtol=1e-6)
 
 
 def big_end_bearings(model) -> HydrodynamicBearings:
-    """Plausible big ends for the 78 mm pins of engine A: B = 30 mm, c = 35 µm radial;
-    the main bearings' oil if they are hydrodynamic, else a 15W-40-class oil at 120 °C
-    (Vogel through 96 mPa s at 40 °C and 12.6 mPa s at 100 °C: ≈ 7.7 mPa s)."""
-    mb = model.main_bearings
-    oil = mb.oil if mb.model == "hydrodynamic" else Oil(
-        temperature=393.15, viscosity_40C=0.096, viscosity_100C=0.0126)
-    return HydrodynamicBearings(diameter=0.078, width=0.030, clearance=35e-6, oil=oil)
+    """The big ends of the HD example (examples/inline6/engine_hd.toml: B = 35 mm on the
+    78 mm pins, c = 45 µm radial, 15W-40 at 110 °C ≈ 9.0 mPa s; NOTES.md, "Bearings"),
+    which also shares its cached database (B/D 0.449) with tests/validation/
+    test_inline6_hd.py."""
+    return load_engine(Path(EXAMPLE).with_name("engine_hd.toml")).big_end_bearings
 
 
 @pytest.fixture(scope="module")
