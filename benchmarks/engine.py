@@ -54,6 +54,7 @@ def cold_start(example: str) -> float:
 
 def per_cycle(model, cycles: int, runs: int, step: float) -> tuple[float, dict]:
     times = []
+    cpu = []
     info = {}
     for _ in range(runs):
         engine = build_engine(model)
@@ -66,9 +67,10 @@ def per_cycle(model, cycles: int, runs: int, step: float) -> tuple[float, dict]:
             return _evaluate(t, y, ydot)
 
         system.evaluate = counted  # evaluations per step (Newton + start-up)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         res = run_steady(engine, cycles=cycles, step_deg=step, tolerance=0.0)
         times.append((time.perf_counter() - t) / res.cycles)
+        cpu.append((time.process_time() - c) / res.cycles)
         cycle_deg = 720.0 if model.cylinders.strokes == 4 else 360.0
         steps = res.cycles * round(cycle_deg / step)
         del system.evaluate
@@ -81,7 +83,8 @@ def per_cycle(model, cycles: int, runs: int, step: float) -> tuple[float, dict]:
         info = {"states": system.size, "cycles": res.cycles,
                 "steps_per_s": res.steps_per_second,
                 "evals_per_step": count[0] / max(steps, 1),
-                "eval_ms": (time.perf_counter() - t) / 200 * 1e3}
+                "eval_ms": (time.perf_counter() - t) / 200 * 1e3,
+                "cpu": statistics.median(cpu)}
     return statistics.median(times), info
 
 
@@ -99,7 +102,8 @@ def main() -> None:
     s, info = per_cycle(model, a.cycles, a.runs, a.step)
     print(f"inline-6 example ({model.main_bearings.model} main bearings, {info['states']} "
           f"states), {a.step} deg steps: {s:.2f} s per cycle (median of {a.runs} x "
-          f"{a.cycles} cycles; target <= 1.0 s), {info['steps_per_s']:.0f} steps/s, "
+          f"{a.cycles} cycles; target <= 1.0 s; CPU time {info['cpu']:.2f} s per cycle, the "
+          f"wall time of an idle core), {info['steps_per_s']:.0f} steps/s, "
           f"{info['evals_per_step']:.2f} evaluations per step, "
           f"{info['eval_ms']:.3f} ms per evaluation")
     if model.main_bearings.model != "linear":
