@@ -228,6 +228,62 @@ def _gather_crank(y, ydot, iq, iw):
 
 
 @njit(cache=True)
+def _extend_maps(th, om, al, x0, T, q, w, wd, A, Bq, Bw, C, Ae, Bqe, Bwe, Ce, o):
+    """Maps over the generalised coordinates: with a free frame (``o = 1``) column 0 holds
+    the frame's θ/Ω columns of ``CrankNode._frame_columns`` (``∂p/∂θ = ∂ṗ/∂Ω = ∂p̈/∂Ω̇ =
+    RS r``, ``∂ṗ/∂θ``, ``∂p̈/∂θ``, ``∂p̈/∂Ω``), the crank's columns behind it."""
+    n = A.shape[1]
+    for a in range(3):
+        for j in range(n):
+            Ae[a, o + j] = A[a, j]
+            Bqe[a, o + j] = Bq[a, j]
+            Bwe[a, o + j] = Bw[a, j]
+            Ce[a, o + j] = C[a, j]
+    if o == 0:
+        return
+    c, s = np.cos(th), np.sin(th)
+    r1, r2 = x0[1], x0[2]
+    tw1 = tw2 = td1 = td2 = 0.0
+    for j in range(n):
+        r1 += T[1, j] * q[j]
+        r2 += T[2, j] * q[j]
+        tw1 += T[1, j] * w[j]
+        tw2 += T[2, j] * w[j]
+        td1 += T[1, j] * wd[j]
+        td2 += T[2, j] * wd[j]
+    # R S v = (0, −s v1 − c v2, c v1 − s v2), R S S v = (0, −c v1 + s v2, −s v1 − c v2)
+    a1, a2 = -s * r1 - c * r2, c * r1 - s * r2
+    ssr1, ssr2 = -c * r1 + s * r2, -s * r1 - c * r2
+    stw1, stw2 = -s * tw1 - c * tw2, c * tw1 - s * tw2
+    sstw1, sstw2 = -c * tw1 + s * tw2, -s * tw1 - c * tw2
+    std1, std2 = -s * td1 - c * td2, c * td1 - s * td2
+    Ae[0, 0] = Bqe[0, 0] = Bwe[0, 0] = Ce[0, 0] = 0.0
+    Ae[1, 0], Ae[2, 0] = a1, a2
+    Bqe[1, 0], Bqe[2, 0] = stw1 + om * ssr1, stw2 + om * ssr2
+    Bwe[1, 0], Bwe[2, 0] = 2.0 * stw1 + 2.0 * om * ssr1, 2.0 * stw2 + 2.0 * om * ssr2
+    Ce[1, 0] = std1 + 2.0 * om * sstw1 + al * ssr1 - om * om * a1
+    Ce[2, 0] = std2 + 2.0 * om * sstw2 + al * ssr2 - om * om * a2
+
+
+@njit(cache=True)
+def _geometric_into(th, x0, T, q, f, g):
+    """Free frame: the change of the port map with the state (``CrankNode._geometric``),
+    added to ``g`` (n+1, n+1 over θ, q) as ``−(∂Aᵀ/∂g) f``: ``∂Q_θ/∂θ = (R S S r)·f``,
+    ``∂Q_θ/∂q = ∂Q_q/∂θ = (R S T)ᵀ f``."""
+    c, s = np.cos(th), np.sin(th)
+    n = T.shape[1]
+    r1, r2 = x0[1], x0[2]
+    for j in range(n):
+        t1, t2 = T[1, j], T[2, j]
+        r1 += t1 * q[j]
+        r2 += t2 * q[j]
+        gj = (-s * t1 - c * t2) * f[1] + (c * t1 - s * t2) * f[2]
+        g[0, 1 + j] += gj
+        g[1 + j, 0] += gj
+    g[0, 0] += (-c * r1 + s * r2) * f[1] + (-s * r1 - c * r2) * f[2]
+
+
+@njit(cache=True)
 def _scatter_sub(J, rows, cols, K):
     """``J[rows, cols] −= K``."""
     for a in range(rows.shape[0]):
@@ -237,18 +293,22 @@ def _scatter_sub(J, rows, cols, K):
 
 
 @njit(cache=True)
-def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_block, ARMS,
-                        ZT, biw, F, Jy, Jyd):
+def crank_sliders_batch(th, om, al, y, ydot, iq, iw, o, X0, T, E, PAR, PG, with_block,
+                        ARMS, ZT, biw, F, Jy, Jyd):
     """All crank sliders on one crank (``CrankSlider.residual`` for each member k):
     rod force on the pin node (``X0[k]``, ``T[k]``: 3×n) with its Jacobian, and with
     ``with_block`` the liner and head wrench on the block port (``ARMS[k] = (a0×e_n,
     a0×e_c)``, ``ZT[k]``: the port's 6×6 ``Zᵀ``, block velocity rows ``biw``).
 
     ``E[k]``: rows ``e_c``, ``e_n``; ``PAR[k]`` as :func:`rod_force_and_derivatives`;
-    ``PG[k]``: gas pressure."""
-    n = iq.shape[0]
+    ``PG[k]``: gas pressure. ``iq``, ``iw``: the generalised coordinates and rates, with
+    a free frame (``o = 1``) θ and Ω first (the block rows see the crank's columns only,
+    as :meth:`CrankSlider.block_wrench`)."""
+    ne = iq.shape[0]
+    n = ne - o
     M = X0.shape[0]
-    q, w, wd = _gather_crank(y, ydot, iq, iw)
+    iqc, iwc = iq[o:], iw[o:]
+    q, w, wd = _gather_crank(y, ydot, iqc, iwc)
     p = np.empty(3)
     pd = np.empty(3)
     pdd = np.empty(3)
@@ -256,10 +316,15 @@ def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_blo
     Bq = np.empty((3, n))
     Bw = np.empty((3, n))
     C = np.empty((3, n))
-    G = np.empty((n, 3 * M))  # [A_1ᵀ … A_Mᵀ]
-    Jq = np.empty((3 * M, n))  # ∂f/∂p A + ∂f/∂ṗ Bq + ∂f/∂p̈ C, stacked
-    Jw = np.empty((3 * M, n))  # ∂f/∂ṗ A + ∂f/∂p̈ Bw
-    Jwd = np.empty((3 * M, n))  # ∂f/∂p̈ A
+    Ae = np.empty((3, ne))  # the maps over the generalised coordinates
+    Bqe = np.empty((3, ne))
+    Bwe = np.empty((3, ne))
+    Ce = np.empty((3, ne))
+    G = np.empty((ne, 3 * M))  # [A_1ᵀ … A_Mᵀ]
+    geo = np.zeros((ne, ne) if o == 1 else (0, 0))  # free frame: geometric terms
+    Jq = np.empty((3 * M, ne))  # ∂f/∂p A + ∂f/∂ṗ Bq + ∂f/∂p̈ C, stacked
+    Jw = np.empty((3 * M, ne))  # ∂f/∂ṗ A + ∂f/∂p̈ Bw
+    Jwd = np.empty((3 * M, ne))  # ∂f/∂p̈ A
     x = np.empty(6)
     Q = np.empty(2)
     D = np.empty((2, 6))
@@ -274,6 +339,7 @@ def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_blo
     Hwd = np.zeros((6, n))
     for m in range(M):
         node_kinematics_into(th, om, al, X0[m], T[m], q, w, wd, p, pd, pdd, A, Bq, Bw, C)
+        _extend_maps(th, om, al, X0[m], T[m], q, w, wd, A, Bq, Bw, C, Ae, Bqe, Bwe, Ce, o)
         Em = E[m]
         for i in range(2):
             x[i] = Em[i, 0] * p[0] + Em[i, 1] * p[1] + Em[i, 2] * p[2]
@@ -291,21 +357,24 @@ def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_blo
                     Df[i, a, b] = acc
         for a in range(3):
             ka = 3 * m + a
-            for j in range(n):
+            for j in range(ne):
                 sq = 0.0
                 sw = 0.0
                 sd = 0.0
                 for b in range(3):
-                    sq += Df[0, a, b] * A[b, j] + Df[1, a, b] * Bq[b, j] + Df[2, a, b] * C[b, j]
-                    sw += Df[1, a, b] * A[b, j] + Df[2, a, b] * Bw[b, j]
-                    sd += Df[2, a, b] * A[b, j]
+                    sq += Df[0, a, b] * Ae[b, j] + Df[1, a, b] * Bqe[b, j] \
+                        + Df[2, a, b] * Ce[b, j]
+                    sw += Df[1, a, b] * Ae[b, j] + Df[2, a, b] * Bwe[b, j]
+                    sd += Df[2, a, b] * Ae[b, j]
                 Jq[ka, j] = sq
                 Jw[ka, j] = sw
                 Jwd[ka, j] = sd
-                G[j, ka] = A[a, j]
-        # generalised force Q = Aᵀ f on the crank's w rows
-        for j in range(n):
-            F[iw[j]] -= A[0, j] * f[0] + A[1, j] * f[1] + A[2, j] * f[2]
+                G[j, ka] = Ae[a, j]
+        # generalised force Q = Aᵀ f on the crank's w rows (and the free frame's Ω row)
+        for j in range(ne):
+            F[iw[j]] -= Ae[0, j] * f[0] + Ae[1, j] * f[1] + Ae[2, j] * f[2]
+        if o == 1:
+            _geometric_into(th, X0[m], T[m], q, f, geo)
         if not with_block:
             continue
         # liner reaction L (n-momentum of rod + piston) at the pin height s_P, gas on the head
@@ -356,27 +425,32 @@ def crank_sliders_batch(th, om, al, y, ydot, iq, iw, X0, T, E, PAR, PG, with_blo
                 Hq[a, j] += sq
                 Hw[a, j] += sw
                 Hwd[a, j] += sd
-    _scatter_sub(Jy, iw, iq, G @ Jq)
+    Kq = G @ Jq
+    if o == 1:
+        Kq += geo
+    _scatter_sub(Jy, iw, iq, Kq)
     _scatter_sub(Jy, iw, iw, G @ Jw)
     _scatter_sub(Jyd, iw, iw, G @ Jwd)
     if with_block:
-        _scatter_sub(Jy, biw, iq, Hq)
-        _scatter_sub(Jy, biw, iw, Hw)
-        _scatter_sub(Jyd, biw, iw, Hwd)
+        _scatter_sub(Jy, biw, iqc, Hq)
+        _scatter_sub(Jy, biw, iwc, Hw)
+        _scatter_sub(Jyd, biw, iwc, Hwd)
 
 
 @njit(cache=True)
-def journal_springs_batch(th, om, al, y, ydot, iq, iw, X0, T, K, C, S, with_shell, ZT3,
+def journal_springs_batch(th, om, al, y, ydot, iq, iw, o, X0, T, K, C, S, with_shell, ZT3,
                           biq, biw, F, Jy, Jyd):
     """All linear journal springs on one crank (``JournalSpring.residual`` for each member
     k): ``f = −S (k d + c ḋ)`` on the node (``X0[k]``, ``T[k]``: 3×n), ``S[k]`` the
     diagonal of S; with ``with_shell`` the relative motion to the block point
     (``ZT3[k]``: 6×3, the transposed translation rows ``Z_t`` of its map; block rows
     ``biq``, ``biw``) and ``−f`` on the shell with the cross Jacobians (the block–block
-    terms are constant)."""
-    n = iq.shape[0]
+    terms are constant). ``iq``, ``iw``: the generalised coordinates and rates, with a
+    free frame (``o = 1``) θ and Ω first."""
+    ne = iq.shape[0]
+    n = ne - o
     M = X0.shape[0]
-    q, w, wd = _gather_crank(y, ydot, iq, iw)
+    q, w, wd = _gather_crank(y, ydot, iq[o:], iw[o:])
     p = np.empty(3)
     pd = np.empty(3)
     pdd = np.empty(3)
@@ -384,10 +458,15 @@ def journal_springs_batch(th, om, al, y, ydot, iq, iw, X0, T, K, C, S, with_shel
     Bq = np.empty((3, n))
     Bw = np.empty((3, n))
     Cq = np.empty((3, n))
-    G = np.empty((n, 3 * M))  # [A_1ᵀ … A_Mᵀ]
+    Ae = np.empty((3, ne))  # the maps over the generalised coordinates
+    Bqe = np.empty((3, ne))
+    Bwe = np.empty((3, ne))
+    Ce = np.empty((3, ne))
+    G = np.empty((ne, 3 * M))  # [A_1ᵀ … A_Mᵀ]
+    geo = np.zeros((ne, ne) if o == 1 else (0, 0))  # free frame: geometric terms
     H = np.zeros((6, 3 * M))  # [Z_t,1ᵀ … Z_t,Mᵀ]: the shells' rows
-    Jq = np.empty((3 * M, n))  # ∂f/∂q = −kS A − cS Bq, stacked
-    Jw = np.empty((3 * M, n))  # ∂f/∂w = −cS A
+    Jq = np.empty((3 * M, ne))  # ∂f/∂q = −kS A − cS Bq, stacked
+    Jw = np.empty((3 * M, ne))  # ∂f/∂w = −cS A
     Kb = np.zeros((3 * M, 6))  # ∂f/∂q_b = kS Z_t
     Cb = np.zeros((3 * M, 6))  # ∂f/∂w_b = cS Z_t
     f = np.empty(3)
@@ -395,6 +474,7 @@ def journal_springs_batch(th, om, al, y, ydot, iq, iw, X0, T, K, C, S, with_shel
     dd = np.empty(3)
     for m in range(M):
         node_kinematics_into(th, om, al, X0[m], T[m], q, w, wd, p, pd, pdd, A, Bq, Bw, Cq)
+        _extend_maps(th, om, al, X0[m], T[m], q, w, wd, A, Bq, Bw, Cq, Ae, Bqe, Bwe, Ce, o)
         k, c = K[m], C[m]
         for a in range(3):
             d[a] = p[a] - X0[m, a]
@@ -409,12 +489,14 @@ def journal_springs_batch(th, om, al, y, ydot, iq, iw, X0, T, K, C, S, with_shel
             ka = 3 * m + a
             sa = S[m, a]
             f[a] = -sa * (k * d[a] + c * dd[a])
-            for j in range(n):
-                Jq[ka, j] = -sa * (k * A[a, j] + c * Bq[a, j])
-                Jw[ka, j] = -sa * c * A[a, j]
-                G[j, ka] = A[a, j]
-        for j in range(n):
-            F[iw[j]] -= A[0, j] * f[0] + A[1, j] * f[1] + A[2, j] * f[2]
+            for j in range(ne):
+                Jq[ka, j] = -sa * (k * Ae[a, j] + c * Bqe[a, j])
+                Jw[ka, j] = -sa * c * Ae[a, j]
+                G[j, ka] = Ae[a, j]
+        for j in range(ne):
+            F[iw[j]] -= Ae[0, j] * f[0] + Ae[1, j] * f[1] + Ae[2, j] * f[2]
+        if o == 1:
+            _geometric_into(th, X0[m], T[m], q, f, geo)
         if not with_shell:
             continue
         ZtT = ZT3[m]
@@ -424,7 +506,10 @@ def journal_springs_batch(th, om, al, y, ydot, iq, iw, X0, T, K, C, S, with_shel
                 H[b, 3 * m + a] = ZtT[b, a]
                 Kb[3 * m + a, b] = k * S[m, a] * ZtT[b, a]
                 Cb[3 * m + a, b] = c * S[m, a] * ZtT[b, a]
-    _scatter_sub(Jy, iw, iq, G @ Jq)
+    Kq = G @ Jq
+    if o == 1:
+        Kq += geo
+    _scatter_sub(Jy, iw, iq, Kq)
     _scatter_sub(Jy, iw, iw, G @ Jw)
     if with_shell:
         # crank rows through the shell (Aᵀ ∂f/∂(q_b, w_b)), shell rows through the crank

@@ -248,7 +248,7 @@ class CrankSliderBatch:
     """All crank sliders of one crank (and block) in one compiled call
     (:func:`vengine.components._kernels.crank_sliders_batch`): the same terms as the
     members' :meth:`CrankSlider.residual`, summed in a different order (equal to rounding).
-    Imposed frame only (a free frame: None, the members are evaluated one by one)."""
+    Imposed or free frame."""
 
     def __init__(self, members):
         self.members = tuple(members)
@@ -270,14 +270,16 @@ class CrankSliderBatch:
             self.biw = np.zeros(6, dtype=np.int64)
         self.PG = np.empty(k)
         self._pg_at = None
-        self.iq = np.asarray(self.crank.iq, dtype=np.int64)
-        self.iw = np.asarray(self.crank.iw, dtype=np.int64)
+        # generalised coordinates and rates (a free frame's θ, Ω first)
+        self.iq = np.asarray(self.crank.iq_ext, dtype=np.int64)
+        self.iw = np.asarray(self.crank.iw_ext, dtype=np.int64)
+        self.o = 1 if self.crank.free else 0
         self._cycle = 4.0 * np.pi
 
     @classmethod
     def build(cls, members):
         crank = members[0].pin.crank
-        if crank.free or any(c.pin.crank is not crank for c in members):
+        if any(c.pin.crank is not crank for c in members):
             return None
         if not _twinned(members):
             return None
@@ -296,7 +298,7 @@ class CrankSliderBatch:
             for i, c in enumerate(self.members):
                 PG[i] = c.pressure((th - c.firing_angle) % self._cycle, om)
             self._pg_at = at
-        crank_sliders_batch(float(th), float(om), float(al), y, ydot, self.iq, self.iw,
+        crank_sliders_batch(float(th), float(om), float(al), y, ydot, self.iq, self.iw, self.o,
                             self.X0, self.T, self.E, self.PAR, PG, self.with_block,
                             self.ARMS, self.ZT, self.biw, F, Jy, Jyd)
 

@@ -114,7 +114,7 @@ class JournalSpringBatch:
     """All journal springs of one crank (and block) in one compiled call
     (:func:`vengine.components._kernels.journal_springs_batch`): the same terms as the
     members' :meth:`JournalSpring.residual`, summed in a different order (equal to
-    rounding). Imposed frame only (a free frame: None, the members one by one)."""
+    rounding). Imposed or free frame."""
 
     def __init__(self, members):
         self.members = tuple(members)
@@ -134,13 +134,15 @@ class JournalSpringBatch:
         else:
             self.ZT3 = np.zeros((len(self.members), 6, 3))
             self.biq = self.biw = np.zeros(6, dtype=np.int64)
-        self.iq = np.asarray(self.crank.iq, dtype=np.int64)
-        self.iw = np.asarray(self.crank.iw, dtype=np.int64)
+        # generalised coordinates and rates (a free frame's θ, Ω first)
+        self.iq = np.asarray(self.crank.iq_ext, dtype=np.int64)
+        self.iw = np.asarray(self.crank.iw_ext, dtype=np.int64)
+        self.o = 1 if self.crank.free else 0
 
     @classmethod
     def build(cls, members):
         crank = members[0].node.crank
-        if crank.free or any(s.node.crank is not crank for s in members):
+        if any(s.node.crank is not crank for s in members):
             return None
         if any(np.count_nonzero(s.S - np.diag(np.diag(s.S))) for s in members):
             return None  # the kernel takes a diagonal S
@@ -154,7 +156,7 @@ class JournalSpringBatch:
                 c.residual(t, y, ydot, F, Jy, Jyd)
             return
         th, om, al = self.crank.frame(t, y, ydot)
-        journal_springs_batch(float(th), float(om), float(al), y, ydot, self.iq, self.iw,
+        journal_springs_batch(float(th), float(om), float(al), y, ydot, self.iq, self.iw, self.o,
                               self.X0, self.T, self.K, self.C, self.S, self.with_shell,
                               self.ZT3, self.biq, self.biw, F, Jy, Jyd)
 

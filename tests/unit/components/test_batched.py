@@ -23,9 +23,11 @@ def _model(mode: str = "dynamometer", block: bool = True):
     return m.model_copy(update=upd)
 
 
-@pytest.mark.parametrize("block", [True, False])
-def test_batched_evaluation_matches_components(block):
-    engine = build_engine(_model(block=block))
+@pytest.mark.parametrize("mode, block", [("dynamometer", True), ("dynamometer", False),
+                                         ("governor", True)])
+def test_batched_evaluation_matches_components(mode, block):
+    """Imposed and free frame (the frame's θ, Ω columns and the geometric port terms)."""
+    engine = build_engine(_model(mode, block=block))
     batched = engine.system
     kinds = {type(ev.__self__) for ev in batched._plan if hasattr(ev, "__self__")}
     assert CrankSliderBatch in kinds and JournalSpringBatch in kinds
@@ -35,15 +37,12 @@ def test_batched_evaluation_matches_components(block):
     for t in (0.0, 2.3e-3, 7.9e-3):
         y = batched.initial_state() + rng.normal(scale=1e-5, size=batched.size)
         yd = rng.normal(scale=1e-1, size=batched.size)
+        if engine.crank.free:
+            y[engine.crank.ith] = 1.0 + 100.0 * t
         ref = [a.copy() for a in reference.evaluate(t, y, yd)]
         new = [a.copy() for a in batched.evaluate(t, y, yd)]
         for a, b in zip(ref, new, strict=True):
             np.testing.assert_allclose(b, a, rtol=0.0, atol=1e-12 * np.abs(a).max())  # rounding
-
-
-def test_free_frame_is_evaluated_per_component():
-    engine = build_engine(_model(mode="governor"))
-    assert len(engine.system._plan) == len(engine.system.components)
 
 
 def test_node_kinematics_into_matches_node_kinematics():
