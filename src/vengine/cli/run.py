@@ -186,9 +186,11 @@ def _sweep(model: Path, spec: str, cycles: int | None, step: str | None, out: Pa
     for note in res.notes:
         typer.echo(note)
     conv = sum(p.converged for p in res.points)
-    typer.echo(f"\n{len(res.points)} speeds ({res.n_tasks} run on {res.n_workers} workers, "
-               f"{len(res.points) - res.n_tasks} reused from {res.parts}): {conv} converged, "
-               f"{len(res.failed)} failed; wall time {res.wall_time:.1f} s. Results: {res.path}")
+    reused = len(res.points) - res.n_tasks
+    how = (f"{res.n_tasks} run on {res.n_workers} workers, {reused} reused from {res.parts}"
+           if res.n_tasks else f"all reused from {res.parts}")
+    typer.echo(f"\n{len(res.points)} speeds ({how}): {conv} converged, {len(res.failed)} "
+               f"failed; wall time {res.wall_time:.1f} s. Results: {res.path}")
     for p in res.failed:
         typer.echo(f"failed at {p.speed_rpm:g} rpm: {p.error}", err=True)
     return len(res.failed)
