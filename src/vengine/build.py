@@ -198,6 +198,12 @@ def build_engine(model: EngineModel, rotation: Rotation | None = None) -> Engine
         else:
             b = _hydrodynamic_bearing(model, f"main_bearing_{i + 1}", crank.node(nodes[m]),
                                       shell(nodes[m]))
+            if getattr(mb, "thrust_bearing", None) == i + 1:  # axial location of the crank
+                from vengine.components.journal_bearing import ThrustBearing
+
+                comps.append(ThrustBearing("thrust_bearing", crank.node(nodes[m]),
+                                           mb.axial_stiffness, mb.axial_damping,
+                                           shell=shell(nodes[m])))
         bearings.append(b)
         kinds[b.name] = "journal_bearing"
     comps += bearings

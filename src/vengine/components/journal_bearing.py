@@ -298,6 +298,70 @@ class JournalBearing:
         }
 
 
+class ThrustBearing:
+    """Axial location of the crank for hydrodynamic main bearings (the thrust washers of
+    one main bearing): a linear spring-damper along the crank axis between a journal
+    port and its shell (ground, or a block port at the journal's rest position), force on
+    the journal ``f_x = −k Δp_x − c Δṗ_x``, ``−f_x`` on the shell. The film bearings carry
+    no axial load; without this the crank floats axially (±50 µm in a cycle of the
+    inline-6 example). End play and washer films are not modelled (the same linear
+    stand-in as the axial part of the linear main bearings). No output channels (the
+    results schema has no thrust-bearing kind yet); :meth:`axial` gives ``force_x`` [N]
+    and ``displacement_x`` [m] (journal relative to its shell)."""
+
+    state_names: tuple[str, ...] = ()
+
+    def __init__(self, name: str, pin: Port, stiffness: float, damping: float = 0.0,
+                 shell: Port | None = None):
+        if not (stiffness > 0.0 and damping >= 0.0):
+            raise VengineInputError(f"thrust bearing {name!r}: stiffness = {stiffness!r} "
+                                    f"must be > 0 and damping = {damping!r} >= 0")
+        self.name, self.pin, self.shell = name, pin, shell
+        self.k, self.c = float(stiffness), float(damping)
+        self._D_pos = np.zeros((6, 6))
+        self._D_pos[0, 0] = -self.k
+        self._D_vel = np.zeros((6, 6))
+        self._D_vel[0, 0] = -self.c
+        self._x0 = float(np.asarray(pin.x0)[0]) if shell is None else 0.0
+
+    def bind(self, layout: Layout) -> None:
+        pass
+
+    def initial_state(self) -> np.ndarray:
+        return np.zeros(0)
+
+    def _relative(self, t, y, ydot) -> tuple[float, float]:
+        pose = self.pin.pose(t, y, ydot)
+        self._pin_pose = pose
+        dx, dxd = float(pose[0][0]) - self._x0, float(pose[1][0])
+        if self.shell is not None:
+            zs, zds = self.shell.pose(t, y, ydot)[:2]
+            dx, dxd = dx - float(zs[0]), dxd - float(zds[0])
+        return dx, dxd
+
+    def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
+        dx, dxd = self._relative(t, y, ydot)
+        w = np.zeros(6)
+        w[0] = -self.k * dx - self.c * dxd
+        D_pos, D_vel = self._D_pos, self._D_vel
+        self.pin.apply_wrench(t, y, ydot, w, D_pos, D_vel, _ZERO6, F, Jy, Jyd)
+        if self.shell is None:
+            return
+        self.shell.apply_wrench(t, y, ydot, -w, D_pos, D_vel, _ZERO6, F, Jy, Jyd)
+        mp = (_crank_node_maps(self.pin, self._pin_pose) if isinstance(self.pin, CrankNode)
+              else port_maps(self.pin, t, y, ydot))
+        ms = port_maps(self.shell, t, y, ydot)
+        _cross(mp, ms, -D_pos, -D_vel, Jy, Jyd)  # pin rows, shell columns
+        _cross(ms, mp, -D_pos, -D_vel, Jy, Jyd)  # shell rows, pin columns
+
+    def outputs(self, t, y, ydot) -> dict[str, float]:
+        return {}
+
+    def axial(self, t, y, ydot) -> dict[str, float]:
+        dx, dxd = self._relative(t, y, ydot)
+        return {"force_x": -self.k * dx - self.c * dxd, "displacement_x": dx}
+
+
 def cached_database(width_ratio: float, grid: DatabaseGrid | None = None,
                     settings: ReynoldsSettings | None = None,
                     folder: str | os.PathLike[str] | None = None) -> list[BearingTables]:

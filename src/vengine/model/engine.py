@@ -142,6 +142,15 @@ class HydrodynamicBearings(_Frozen):
     database: str | None = None  # HDF5 database; built on demand (cached) when absent
 
 
+class HydrodynamicMainBearings(HydrodynamicBearings):
+    """HD main bearings; the films carry no axial load, so one main bearing may locate the
+    crank axially (thrust washers, a linear axial spring-damper)."""
+
+    thrust_bearing: int | None = Field(default=None, ge=1)  # None: the crank floats axially
+    axial_stiffness: Stiffness = 2.0e8
+    axial_damping: Damping = 0.0
+
+
 class Damper(_Frozen):
     ring_inertia: Inertia
     static_stiffness: TorsionalStiffness
@@ -255,7 +264,7 @@ class EngineModel(_Frozen):
     crankshaft: Crankshaft
     conrod: Conrod
     piston: Piston
-    main_bearings: LinearBearings | HydrodynamicBearings = Field(discriminator="model")
+    main_bearings: LinearBearings | HydrodynamicMainBearings = Field(discriminator="model")
     # HD big-end bearings (con-rods with their own states, components.conrod); absent:
     # each big end is pinned to its crank pin (components.crank_slider)
     big_end_bearings: HydrodynamicBearings | None = None
