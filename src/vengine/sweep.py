@@ -228,15 +228,6 @@ class SweepResult:
 # --- one speed (runs in a worker) -----------------------------------------------------
 
 
-def _reduced_angles(ca: np.ndarray, cycle_deg: float) -> np.ndarray:
-    """Crank angles less the whole cycles before the first sample, rounded to 1e-6 deg
-    (the same grid at every speed for the same step)."""
-    if ca.size == 0:
-        return ca
-    k = math.floor((float(ca[0]) + 1e-6) / cycle_deg)
-    return np.round(ca - k * cycle_deg, 6)
-
-
 def _point_dataset(model, res, kinds, speed_rpm: float, settings: Any, error: str,
                    inputs: str):
     ds = _point_samples(model, res, kinds, speed_rpm, settings, error)
@@ -245,7 +236,7 @@ def _point_dataset(model, res, kinds, speed_rpm: float, settings: Any, error: st
 
 
 def _point_samples(model, res, kinds, speed_rpm: float, settings: Any, error: str):
-    from vengine.results.dataset import from_samples
+    from vengine.results.dataset import cycle_reduced_angles, from_samples
 
     cycle_deg = 720.0 if model.cylinders.strokes == 4 else 360.0
     attrs = {"model": model.name, "model_file": model.source}
@@ -254,7 +245,7 @@ def _point_samples(model, res, kinds, speed_rpm: float, settings: Any, error: st
                             solver_settings=settings, cycle_deg=cycle_deg, error=error,
                             attrs=attrs)
 
-    return from_samples(_reduced_angles(np.asarray(res.crank_angle_deg, float), cycle_deg),
+    return from_samples(cycle_reduced_angles(res.crank_angle_deg, cycle_deg),
                         res.time, res.channels, kinds, speed_rpm,
                         model_hash=model.model_hash, solver_settings=res.settings,
                         cycle_deg=cycle_deg, wall_time_s=res.wall_time,

@@ -198,12 +198,16 @@ def _sweep(model: Path, spec: str, cycles: int | None, step: str | None, out: Pa
 
 def _write(engine, res, out: Path, failure, speed_rpm: float | None = None,
            keep_all: bool = False) -> Path:
-    from vengine.results.dataset import from_samples, write_results
+    from vengine.results.dataset import cycle_reduced_angles, from_samples, write_results
 
     m = engine.model
     cycle_deg = 720.0 if m.cylinders.strokes == 4 else 360.0
     rpm = m.run.speed * 30 / 3.141592653589793 if speed_rpm is None else speed_rpm
-    ds = from_samples(res.crank_angle_deg, res.time, res.channels, engine.kinds,
+    # a steady run's kept cycle(s) start at crank angle 0, as in a sweep; a run-up keeps
+    # its own angles (its time history is the result)
+    angles = res.crank_angle_deg if keep_all else cycle_reduced_angles(res.crank_angle_deg,
+                                                                        cycle_deg)
+    ds = from_samples(angles, res.time, res.channels, engine.kinds,
                       rpm, model_hash=m.model_hash,
                       solver_settings=res.settings, cycle_deg=cycle_deg,
                       wall_time_s=res.wall_time, converged=res.converged, cycles=res.cycles,

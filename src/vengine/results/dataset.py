@@ -70,6 +70,20 @@ def _window(ca: np.ndarray, keep_cycles: int | None, cycle_deg: float) -> tuple[
     return (ca >= start - _TOL_DEG) & (ca < end - _TOL_DEG), start
 
 
+def cycle_reduced_angles(ca: np.ndarray, cycle_deg: float) -> np.ndarray:
+    """Crank angles less the whole cycles before the first sample, rounded to 1e-6 deg.
+
+    A steady run keeps its last cycle(s), e.g. 2160.5° … 2879.5°; reduced, they read 0.5° …
+    719.5°, so that crank angle 0 is cylinder 1's firing TDC and every speed run with the
+    same step shares one grid.
+    """
+    ca = np.asarray(ca, dtype=float)
+    if ca.size == 0:
+        return ca
+    k = math.floor((float(ca[0]) + 1e-6) / cycle_deg)
+    return np.round(ca - k * cycle_deg, 6)
+
+
 def _channels(samples: Samples, n: int) -> dict[str, np.ndarray]:
     """Output key → (n,) float array; keys missing from some samples hold NaN."""
     if isinstance(samples, Mapping):

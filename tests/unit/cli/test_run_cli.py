@@ -24,7 +24,12 @@ def test_run_writes_results_and_summary(tmp_path):
     assert float(ds.speed[0]) == 1800.0
     assert ds.cylinder_pressure.sizes["cylinder"] == 6
     assert ds.crank_angle.size == 720
+    # the kept cycle is reduced to one cycle from crank angle 0 (cylinder 1 firing TDC)
+    assert 0.0 <= float(ds.crank_angle[0]) < 1.0 and float(ds.crank_angle[-1]) < 720.0
     assert ds.attrs["model_hash"]
+    import stat
+
+    assert out.stat().st_mode & stat.S_IROTH  # not the 0600 of a bare mkstemp file
 
 
 def test_modes_json():
