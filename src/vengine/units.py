@@ -16,6 +16,7 @@ from vengine.errors import VengineInputError
 @lru_cache(maxsize=1)
 def registry() -> pint.UnitRegistry:
     ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    ureg.define("rev = revolution")  # as engine people write it: rev/s, rev/min
     return ureg
 
 
@@ -40,6 +41,15 @@ def to_si(value: str | float | int, unit: str, name: str = "value") -> float:
     target = ureg.Unit(unit)
     if not isinstance(q, pint.Quantity):
         return float(q)
+    rate = str(ureg.Quantity(1.0, target).to_root_units().units)
+    if rate in ("radian / second", "radian / second ** 2") and not _has_angle(q) \
+            and not q.dimensionless:
+        # pint takes the radian as dimensionless: it would read "10 Hz" as 10 rad/s, not
+        # the 2π·10 rad/s an engineer means by a speed of 10 revolutions per second
+        raise VengineInputError(
+            f"{name} = {text!r} has no angle unit, expected something convertible to "
+            f"{unit}: write the angle, e.g. rpm, rev/s, deg/s or rad/s (Hz is ambiguous "
+            "for a rotation speed)")
     try:
         return float(q.to(target).magnitude)
     except pint.DimensionalityError:
@@ -47,6 +57,11 @@ def to_si(value: str | float | int, unit: str, name: str = "value") -> float:
             f"{name} = {text!r} has units of {q.units:~}, expected something convertible "
             f"to {unit}"
         ) from None
+
+
+def _has_angle(q: pint.Quantity) -> bool:
+    """Whether the quantity's units carry an angle (rad, deg, rev, rpm …)."""
+    return "radian" in str(q.to_root_units().units)
 
 
 def to_si_list(text: str, unit: str, name: str = "value") -> list[float]:

@@ -70,3 +70,18 @@ def test_pressure_table_must_cover_the_cycle(tmp_path):
     path.write_text(path.read_text().replace('brake_power = "125 kW"', ""))
     with pytest.raises(VengineInputError, match=r"p\.csv"):
         build_engine(load_engine(path))
+
+
+def test_rotation_speed_in_hz_is_refused_not_misread():
+    # pint reads 1 Hz as 1 rad/s (the radian is dimensionless), not 2π rad/s
+    import math
+
+    from vengine.errors import VengineInputError
+    from vengine.units import to_si
+
+    assert to_si("60 rpm", "rad/s") == pytest.approx(2 * math.pi)
+    assert to_si("1 rev/s", "rad/s") == pytest.approx(2 * math.pi)
+    assert to_si("500 rpm/s", "rad/s^2") == pytest.approx(500 * math.pi / 30)
+    assert to_si("56145 N*m", "N*m/rad") == 56145.0  # per radian implied: not a rate
+    with pytest.raises(VengineInputError, match="Hz is ambiguous"):
+        to_si("10 Hz", "rad/s", "--speed")
