@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from vengine import __version__
+from vengine.cli.balance import balance
 from vengine.cli.bearing import app as bearing_app
 from vengine.cli.flex import app as flex_app
 from vengine.cli.report import report
@@ -21,6 +22,7 @@ app.add_typer(flex_app, name="flex")
 app.command(name="run")(run)
 app.command(name="modes")(modes)
 app.command(name="report")(report)
+app.command(name="balance")(balance)
 
 
 def _version(value: bool) -> None:
