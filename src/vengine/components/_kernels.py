@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from vengine.bearing.impedance import P_C, evaluate_ws
+
 
 @njit(cache=True)
 def scatter_generalised(F, Jy, Jyd, iq, iw, G, f, Jq, Jw, Jwd):
@@ -518,3 +520,377 @@ def journal_springs_batch(th, om, al, y, ydot, iq, iw, o, X0, T, K, C, S, with_s
         _scatter_sub(Jy, iw, biw, G @ Cb)
         _scatter_sub(Jy, biw, iq, -(H @ Jq))
         _scatter_sub(Jy, biw, iw, -(H @ Jw))
+
+
+# --- con-rod bodies and hydrodynamic bearings (HD cranktrain) ---------------------------
+
+
+@njit(cache=True)
+def liner_force_and_gradient(par, psi, vpsi, vds, vdpsi, pg, dN):
+    """Liner force ``N`` of ``ConrodPiston._loads`` (plain floats) and its gradient
+    ``∂N/∂x`` into ``dN`` (6,), x = (s_P, ψ, v_s, v_ψ, v̇_s, v̇_ψ).
+
+    par = (l, b, m_r, J_r, m_p, area, d)."""
+    l, b, mr, Jr, mp, area = par[0], par[1], par[2], par[3], par[4], par[5]
+    sn, cs = np.sin(psi), np.cos(psi)
+    mrb = mr * b
+    Rs = (mp + mr) * vds + mrb * (sn * vdpsi + cs * vpsi * vpsi) + pg * area
+    Rp = mrb * sn * vds + (mrb * b + Jr) * vdpsi
+    lc = l * cs
+    tn = sn / cs
+    fn = (l * sn * Rs - Rp) / lc
+    N = fn + mrb * (cs * vdpsi - sn * vpsi * vpsi)
+    dRs_psi = mrb * (cs * vdpsi - sn * vpsi * vpsi)
+    dRp_psi = mrb * cs * vds
+    dN[0] = 0.0
+    dN[1] = (Rs / (cs * cs) + tn * dRs_psi - dRp_psi / lc - Rp * sn / (lc * cs)
+             + mrb * (-sn * vdpsi - cs * vpsi * vpsi))
+    dN[2] = 0.0
+    dN[3] = tn * 2.0 * mrb * cs * vpsi - 2.0 * mrb * sn * vpsi
+    dN[4] = tn * (mp + mr) - mrb * sn / lc
+    dN[5] = tn * mrb * sn - (mrb * b + Jr) / lc + mrb * cs
+    return N
+
+
+@njit(cache=True)
+def conrods_batch(y, ydot, IQ, IV, PAR, PG, with_block, A0, EC, EN, ZT, biw, F, Jy, Jyd):
+    """All con-rod + piston bodies (``ConrodPiston.residual`` for each member k): rows
+    ``IQ[k]``, ``IV[k]`` (s_P, ψ and v_s, v_ψ), ``PAR[k]`` as
+    :func:`liner_force_and_gradient`, ``PG[k]`` the gas pressure; with ``with_block`` the
+    liner and head wrench on the block port (``A0[k]``: arm of the pin axis point from the
+    port, ``EC[k]``, ``EN[k]``: cylinder axes, ``ZT[k]``: the port's 6×6 ``Zᵀ``, block
+    velocity rows ``biw``), derivatives analytic (the members' complex step)."""
+    M = IQ.shape[0]
+    dN = np.empty(6)
+    wr = np.empty(6)
+    dW = np.empty((6, 6))
+    for m in range(M):
+        i0, i1 = IQ[m, 0], IQ[m, 1]
+        j0, j1 = IV[m, 0], IV[m, 1]
+        b, mr, Jr, mp, area = PAR[m, 1], PAR[m, 2], PAR[m, 3], PAR[m, 4], PAR[m, 5]
+        sP, psi, vpsi = y[i0], y[i1], y[j1]
+        vds, vdpsi = ydot[j0], ydot[j1]
+        pg = PG[m]
+        F[i0] += ydot[i0] - y[j0]
+        F[i1] += ydot[i1] - y[j1]
+        Jyd[i0, i0] += 1.0
+        Jyd[i1, i1] += 1.0
+        Jy[i0, j0] -= 1.0
+        Jy[i1, j1] -= 1.0
+        sn, cs = np.sin(psi), np.cos(psi)
+        Rs = (mp + mr) * vds + mr * b * (sn * vdpsi + cs * vpsi * vpsi) + pg * area
+        Rp = mr * b * sn * vds + (mr * b * b + Jr) * vdpsi
+        if not (np.isfinite(Rs) and np.isfinite(Rp)):
+            F[j0] += np.nan
+            F[j1] += np.nan
+            continue
+        F[j0] += Rs
+        F[j1] += Rp
+        m12 = mr * b * sn
+        Jyd[j0, j0] += mp + mr
+        Jyd[j0, j1] += m12
+        Jyd[j1, j0] += m12
+        Jyd[j1, j1] += mr * b * b + Jr
+        Jy[j0, i1] += mr * b * (cs * vdpsi - sn * vpsi * vpsi)
+        Jy[j0, j1] += 2.0 * mr * b * cs * vpsi
+        Jy[j1, i1] += mr * b * cs * vds
+        if not with_block:
+            continue
+        # wrench w = (N e_n + gas e_c, N (a0 × e_n) + N s_P x̂ + gas (a0 × e_c)), about the
+        # port point (e_c × e_n = x̂)
+        N = liner_force_and_gradient(PAR[m], psi, vpsi, vds, vdpsi, pg, dN)
+        gas = pg * area
+        a0, ec, en = A0[m], EC[m], EN[m]
+        c_n0 = a0[1] * en[2] - a0[2] * en[1]
+        c_n1 = a0[2] * en[0] - a0[0] * en[2]
+        c_n2 = a0[0] * en[1] - a0[1] * en[0]
+        c_c0 = a0[1] * ec[2] - a0[2] * ec[1]
+        c_c1 = a0[2] * ec[0] - a0[0] * ec[2]
+        c_c2 = a0[0] * ec[1] - a0[1] * ec[0]
+        wr[0] = N * en[0] + gas * ec[0]
+        wr[1] = N * en[1] + gas * ec[1]
+        wr[2] = N * en[2] + gas * ec[2]
+        wr[3] = N * (c_n0 + sP) + gas * c_c0
+        wr[4] = N * c_n1 + gas * c_c1
+        wr[5] = N * c_n2 + gas * c_c2
+        for j in range(6):
+            d = dN[j]
+            dW[0, j] = d * en[0]
+            dW[1, j] = d * en[1]
+            dW[2, j] = d * en[2]
+            dW[3, j] = d * (c_n0 + sP)
+            dW[4, j] = d * c_n1
+            dW[5, j] = d * c_n2
+        dW[3, 0] += N
+        Z = ZT[m]
+        for a in range(6):
+            ra = biw[a]
+            acc = 0.0
+            for k in range(6):
+                acc += Z[a, k] * wr[k]
+            F[ra] -= acc
+            for j in range(6):
+                acc = 0.0
+                for k in range(6):
+                    acc += Z[a, k] * dW[k, j]
+                if j == 0:
+                    Jy[ra, i0] -= acc
+                elif j == 1:
+                    Jy[ra, i1] -= acc
+                elif j == 2:
+                    Jy[ra, j0] -= acc
+                elif j == 3:
+                    Jy[ra, j1] -= acc
+                elif j == 4:
+                    Jyd[ra, j0] -= acc
+                else:
+                    Jyd[ra, j1] -= acc
+
+
+@njit(cache=True)
+def journal_bearings_film(th, om, al, y, ydot, ciq, ciw, members, X0, T, ROT, RX, KIND, SQ,
+                          SW, ZSC, REST, ROD, CEN, u_grid, gamma, delta, tab_d, tab_vp,
+                          tab_vm, PARAMS, MAXE, STATE, OUT, work, ZP, ZDP, ZS, ZDS, NPSI):
+    """First pass of ``JournalBearing.residual`` for the bearings ``members`` (global
+    indices into the stacked arrays; one set of database tables) whose pin is a crank
+    node (imposed frame ``th, om, al``; node ``X0[m]``, ``T[m]``, ``ROT[m]``, ``RX[m]``;
+    crank columns ``ciq``, ``ciw``): poses, bearing state ``STATE[m]`` and the film load
+    and Jacobian ``OUT[m]`` (``evaluate_ws`` with ``PARAMS[m]``); the pin map into
+    ``ZP[m]``, ``ZDP[m]`` and the shell's into ``ZS[m]``, ``ZDS[m]`` (6×6, padded),
+    ``NPSI[m]`` (big end: ∂t_ψ/∂ψ). Shell ``KIND[m]``: 0 ground; 1 block point (constant
+    map ``ZSC[m]``, rest pose ``REST[m]``, block columns ``SQ[m]``, ``SW[m]``); 2 con-rod
+    big end (``ROD[m] = (e_c, e_n, x_axial, l, d)``, rod columns ``SQ[m, :2] = (s_P, ψ)``,
+    ``SW[m, :2] = (v_s, v_ψ)``). ``MAXE[m] < 0``: no eccentricity limit.
+
+    Returns −1, or the first member (global index) whose state is not finite, whose film
+    load is not finite or whose eccentricity is beyond its limit."""
+    n = ciq.shape[0]
+    q = np.empty(n)
+    w = np.empty(n)
+    wd = np.empty(n)
+    for j in range(n):
+        q[j] = y[ciq[j]]
+        w[j] = y[ciw[j]]
+        wd[j] = ydot[ciw[j]]
+    p = np.empty(3)
+    pd = np.empty(3)
+    pdd = np.empty(3)
+    A = np.empty((3, n))
+    Bq = np.empty((3, n))
+    Bw = np.empty((3, n))
+    C = np.empty((3, n))
+    zero3 = np.zeros(3)
+    dz = np.empty(6)
+    dzd = np.empty(6)
+    for m in members:
+        # pin: translation and small rotation of the node (node_pose)
+        node_kinematics_into(th, om, al, X0[m], T[m], q, w, wd, p, pd, pdd, A, Bq, Bw, C)
+        Zp, Zdp = ZP[m], ZDP[m]
+        for a in range(3):
+            dz[a] = p[a]
+            dzd[a] = pd[a]
+            for j in range(n):
+                Zp[a, j] = A[a, j]
+                Zdp[a, j] = Bq[a, j]
+        node_kinematics_into(th, om, al, zero3, ROT[m], q, w, wd, p, pd, pdd, A, Bq, Bw, C)
+        for a in range(3):
+            dz[3 + a] = p[a]
+            dzd[3 + a] = pd[a]
+            for j in range(n):
+                Zp[3 + a, j] = A[a, j]
+                Zdp[3 + a, j] = Bq[a, j]
+        wp = 0.0
+        Rx = RX[m]
+        for j in range(n):
+            wp += Rx[j] * w[j]
+        wp += om
+        ws = 0.0
+        kind = KIND[m]
+        Zs, Zds = ZS[m], ZDS[m]
+        if kind == 1:
+            Zc, rest, sq, sw = ZSC[m], REST[m], SQ[m], SW[m]
+            for a in range(6):
+                za = rest[a]
+                zda = 0.0
+                for b in range(6):
+                    Zs[a, b] = Zc[a, b]
+                    za += Zc[a, b] * y[sq[b]]
+                    zda += Zc[a, b] * y[sw[b]]
+                dz[a] -= za
+                dzd[a] -= zda
+            ws = y[sw[3]]
+        elif kind == 2:
+            rod, sq, sw = ROD[m], SQ[m], SW[m]
+            l, d = rod[7], rod[8]
+            sP, psi = y[sq[0]], y[sq[1]]
+            v0, v1 = y[sw[0]], y[sw[1]]
+            sn, cs = np.sin(psi), np.cos(psi)
+            ca, cb = sP - l * cs, d - l * sn
+            for a in range(3):
+                ec, en = rod[a], rod[3 + a]
+                tp = l * (sn * ec - cs * en)
+                NPSI[m, a] = l * (cs * ec + sn * en)
+                Zs[a, 0] = ec
+                Zs[a, 1] = tp
+                Zds[a, 1] = v1 * NPSI[m, a]
+                dz[a] -= (rod[6] if a == 0 else 0.0) + ca * ec + cb * en
+                dzd[a] -= ec * v0 + tp * v1
+            Zs[3, 1] = 1.0
+            dz[3] -= psi
+            dzd[3] -= v1
+            ws = v1
+        x = STATE[m]
+        x[0] = dz[1] - CEN[m, 0]
+        x[1] = dz[2] - CEN[m, 1]
+        x[2] = dzd[1]
+        x[3] = dzd[2]
+        x[4] = dz[5]
+        x[5] = -dz[4]
+        x[6] = dzd[5]
+        x[7] = -dzd[4]
+        x[8] = wp
+        x[9] = ws
+        for i in range(10):
+            if not np.isfinite(x[i]):
+                return m
+        out = OUT[m]
+        evaluate_ws(u_grid, gamma, delta, tab_d, tab_vp, tab_vm, PARAMS[m], x, out, work)
+        for i in range(out.shape[0]):
+            if not np.isfinite(out[i]):
+                return m
+        if MAXE[m] >= 0.0 and np.hypot(x[0], x[1]) / PARAMS[m, P_C] > MAXE[m]:
+            return m
+    return -1
+
+
+@njit(cache=True)
+def _rows_sub(J, rows, cols, Z, M, k):
+    """``J[rows[:k], cols] −= Z[:, :k]ᵀ M`` (Z: 6×≥k, M: 6×c)."""
+    c = M.shape[1]
+    for a in range(k):
+        ra = rows[a]
+        for b in range(c):
+            acc = 0.0
+            for r in range(6):
+                acc += Z[r, a] * M[r, b]
+            J[ra, cols[b]] -= acc
+
+
+@njit(cache=True)
+def _cols_prod(D, Z, k, out):
+    """``out[:, :k] = D @ Z[:, :k]`` (6×6 times 6×k)."""
+    for a in range(6):
+        for b in range(k):
+            acc = 0.0
+            for r in range(6):
+                acc += D[a, r] * Z[r, b]
+            out[a, b] = acc
+
+
+@njit(cache=True)
+def journal_bearings_assemble(ciq, ciw, KIND, SQ, SW, NS, OUT, ZP, ZDP, ZS, ZDS, NPSI,
+                              F, Jy):
+    """Second pass of ``JournalBearing.residual`` for all members (after
+    :func:`journal_bearings_film`): the wrench ``w = W_MAP (F, M)`` on the pin and ``−w``
+    on the shell (``NS[m]`` shell columns), with the chain rule of the film Jacobian through
+    the constant maps pose → bearing state (``D_pos = W_MAP J S_POS``, ``D_vel = W_MAP J
+    (S_VEL + E_SPIN_PIN)``, ``Ds_vel = W_MAP J (E_SPIN_SHELL − S_VEL)``, written out: the
+    maps only select and negate entries). The crank–crank blocks of all members are one
+    product ``G K`` (``G = [Zp,1ᵀ … Zp,Mᵀ]`` over the pose rows that carry load: the
+    wrench has no axial force and no moment about x)."""
+    M = KIND.shape[0]
+    n = ciq.shape[0]
+    G = np.empty((n, 4 * M))
+    Kq = np.empty((4 * M, n))
+    Kw = np.empty((4 * M, n))
+    wr = np.zeros(6)
+    Dp = np.zeros((6, 6))
+    Dv = np.zeros((6, 6))
+    Dsv = np.zeros((6, 6))
+    WJ = np.zeros((6, 10))
+    P1 = np.empty((6, n))
+    P2 = np.empty((6, n))
+    S1 = np.empty((6, 6))
+    S2 = np.empty((6, 6))
+    S3 = np.empty((6, 6))
+    rows4 = (1, 2, 4, 5)
+    for m in range(M):
+        out = OUT[m]
+        # w = W_MAP (Fx, Fy, Mx, My) = (0, Fx, Fy, 0, −My, Mx); WJ = W_MAP J
+        wr[1], wr[2], wr[4], wr[5] = out[0], out[1], -out[3], out[2]
+        for j in range(10):
+            WJ[1, j] = out[4 + j]
+            WJ[2, j] = out[14 + j]
+            WJ[5, j] = out[24 + j]
+            WJ[4, j] = -out[34 + j]
+        for r in rows4:  # columns: S_POS (e ← p_y, p_z; s ← ρ_z, −ρ_y), S_VEL + spin
+            Dp[r, 1], Dp[r, 2], Dp[r, 5], Dp[r, 4] = WJ[r, 0], WJ[r, 1], WJ[r, 4], -WJ[r, 5]
+            Dv[r, 1], Dv[r, 2], Dv[r, 5], Dv[r, 4] = WJ[r, 2], WJ[r, 3], WJ[r, 6], -WJ[r, 7]
+            Dv[r, 3] = WJ[r, 8]
+            Dsv[r, 1], Dsv[r, 2], Dsv[r, 5], Dsv[r, 4] = -WJ[r, 2], -WJ[r, 3], -WJ[r, 6], \
+                WJ[r, 7]
+            Dsv[r, 3] = WJ[r, 9]
+        Zp, Zdp = ZP[m], ZDP[m]
+        # pin rows: F −= Zpᵀ w; Jy[w, q] −= Zpᵀ (D_pos Zp + D_vel Zd_p), Jy[w, w] −= Zpᵀ D_vel Zp
+        _cols_prod(Dp, Zp, n, P1)
+        _cols_prod(Dv, Zdp, n, P2)
+        for a in range(n):
+            F[ciw[a]] -= Zp[1, a] * wr[1] + Zp[2, a] * wr[2] + Zp[4, a] * wr[4] \
+                + Zp[5, a] * wr[5]
+        for i in range(4):
+            r = rows4[i]
+            c = 4 * m + i
+            for a in range(n):
+                G[a, c] = Zp[r, a]
+                Kq[c, a] = P1[r, a] + P2[r, a]
+        _cols_prod(Dv, Zp, n, P2)
+        for i in range(4):
+            r = rows4[i]
+            c = 4 * m + i
+            for a in range(n):
+                Kw[c, a] = P2[r, a]
+        kind = KIND[m]
+        if kind == 0:
+            continue
+        k = NS[m]
+        sq, sw = SQ[m], SW[m]
+        Zs, Zds = ZS[m], ZDS[m]
+        for a in range(k):
+            F[sw[a]] += Zs[1, a] * wr[1] + Zs[2, a] * wr[2] + Zs[4, a] * wr[4] \
+                + Zs[5, a] * wr[5]
+        # shell rows, own pose (wrench −w: derivatives D_pos and −Ds_vel)
+        _cols_prod(Dp, Zs, k, S1)
+        _cols_prod(Dsv, Zds, k, S2)
+        for a in range(6):
+            for b in range(k):
+                S1[a, b] -= S2[a, b]
+        _rows_sub(Jy, sw, sq[:k], Zs, S1[:, :k], k)
+        if kind == 2:  # the big-end map turns with the rod: (∂Zqᵀ/∂ψ)(−w) on (v_ψ, ψ)
+            Jy[sw[1], sq[1]] += NPSI[m, 0] * wr[0] + NPSI[m, 1] * wr[1] + NPSI[m, 2] * wr[2]
+        _cols_prod(Dsv, Zs, k, S3)
+        for a in range(6):
+            for b in range(k):
+                S1[a, b] = -S3[a, b]
+        _rows_sub(Jy, sw, sw[:k], Zs, S1[:, :k], k)
+        # cross terms: pin rows through the shell's pose
+        _cols_prod(Dsv, Zds, k, S1)
+        _cols_prod(Dp, Zs, k, S2)
+        for a in range(6):
+            for b in range(k):
+                S1[a, b] -= S2[a, b]
+        _rows_sub(Jy, ciw, sq[:k], Zp, S1[:, :k], n)
+        _rows_sub(Jy, ciw, sw[:k], Zp, S3[:, :k], n)
+        # shell rows through the pin's pose
+        _cols_prod(Dp, Zp, n, P1)
+        _cols_prod(Dv, Zdp, n, P2)
+        for a in range(6):
+            for b in range(n):
+                P1[a, b] = -(P1[a, b] + P2[a, b])
+        _rows_sub(Jy, sw, ciq, Zs, P1, k)
+        _cols_prod(Dv, Zp, n, P2)
+        for a in range(6):
+            for b in range(n):
+                P2[a, b] = -P2[a, b]
+        _rows_sub(Jy, sw, ciw, Zs, P2, k)
+    _scatter_sub(Jy, ciw, ciq, G @ Kq)
+    _scatter_sub(Jy, ciw, ciw, G @ Kw)

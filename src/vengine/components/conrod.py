@@ -53,6 +53,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from vengine.components._kernels import conrods_batch
 from vengine.components.crank_slider import CylinderGeometry
 from vengine.components.crankshaft import CrankNode
 from vengine.components.journal_bearing import PortMaps
@@ -82,6 +83,15 @@ class ConrodPiston:
         self.big_end = BigEnd(self)
 
     state_names: tuple[str, ...] = ("s_piston", "psi", "v_piston", "omega_rod")
+
+    @property
+    def batch_key(self):
+        """Con-rods on one block (or none) are evaluated together (:class:`ConrodBatch`)."""
+        return ("conrod", None if self.block is None else id(self.block.block))
+
+    @classmethod
+    def batch(cls, members):
+        return ConrodBatch.build(members)
 
     # --- Component interface ---------------------------------------------------------
     def bind(self, layout: Layout) -> None:
@@ -319,3 +329,67 @@ class BigEnd:
             Dk[:3, :3] = dk
         self.apply_wrench(t, y, ydot, np.concatenate([f, np.zeros(3)]), *D, F, Jy, Jyd)
 
+
+
+class ConrodBatch:
+    """All con-rod bodies of one block (or none) in one compiled call
+    (:func:`vengine.components._kernels.conrods_batch`): the terms of the members'
+    :meth:`ConrodPiston.residual`, the block wrench's derivatives analytic instead of by
+    complex step (equal to rounding)."""
+
+    def __init__(self, members):
+        self.members = tuple(members)
+        ms = self.members
+        self.IQ = np.ascontiguousarray([c.iq for c in ms], dtype=np.int64)
+        self.IV = np.ascontiguousarray([c.iv for c in ms], dtype=np.int64)
+        self.PAR = np.ascontiguousarray(
+            [(c.g.conrod_length, c.g.conrod_length - c.g.conrod_cg, c.g.conrod_mass,
+              c.g.conrod_inertia, c.g.piston_mass, c.area, c.g.pin_offset) for c in ms],
+            dtype=float)
+        self.with_block = ms[0].block is not None
+        k = len(ms)
+        self.A0 = np.zeros((k, 3))
+        self.EC = np.ascontiguousarray([c.ec for c in ms], dtype=float)
+        self.EN = np.ascontiguousarray([c.en for c in ms], dtype=float)
+        self.ZT = np.zeros((k, 6, 6))
+        self.biw = np.zeros(6, dtype=np.int64)
+        if self.with_block:
+            for i, c in enumerate(ms):
+                P = np.asarray(c.block.point, dtype=float)
+                self.A0[i] = np.array([c.x_axial - P[0], -P[1], -P[2]]) \
+                    + c.g.pin_offset * c.en
+                self.ZT[i] = c.block._ZT
+            self.biw = np.asarray(ms[0].block.block.iw, dtype=np.int64)
+        self.PG = np.empty(k)
+        self._pg_at = None
+
+    @classmethod
+    def build(cls, members):
+        crank = members[0].pin.crank
+        if not _twinned(members) or any(c.pin.crank is not crank for c in members):
+            return None
+        return cls(members)
+
+    def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
+        if not _twinned(self.members):  # replaced after the build (tests)
+            for c in self.members:
+                c.residual(t, y, ydot, F, Jy, Jyd)
+            return
+        PG = self.PG
+        th, om, _ = self.members[0].pin.crank.frame(t, y, None)
+        at = (th, om, *[c.pressure for c in self.members])
+        if at != self._pg_at:  # p_gas(φ, Ω): shared by the Newton iterations of a step
+            for i, c in enumerate(self.members):
+                PG[i] = c.gas_pressure(t, y)
+            self._pg_at = at
+        conrods_batch(y, ydot, self.IQ, self.IV, self.PAR, PG, self.with_block, self.A0,
+                      self.EC, self.EN, self.ZT, self.biw, F, Jy, Jyd)
+
+
+_TWIN = ConrodPiston.residual  # the residual that the group kernel reproduces
+
+
+def _twinned(members) -> bool:
+    """Plain :class:`ConrodPiston` members with their own, unpatched residual."""
+    return ConrodPiston.residual is _TWIN and all(
+        type(c) is ConrodPiston and "residual" not in vars(c) for c in members)

@@ -160,6 +160,7 @@ class FlexibleCrankshaft:
             self.iw_ext = np.concatenate([[self.iom], self.iw])
         else:
             self.iq_ext, self.iw_ext = self.iq, self.iw
+        self._blocks = (_as_slice(self.iq), _as_slice(self.iw))
 
     def initial_state(self) -> np.ndarray:
         frame = [0.0, self.initial_speed] if self.free else []
@@ -185,8 +186,14 @@ class FlexibleCrankshaft:
         F[iw] += (self.M @ wd + self.C @ w + self.K @ q + self.b * alpha
                   + om * (self.G @ w) + alpha * Aq - om * om * (Kq + self.c))
         if self.rotating_frame_terms:
-            Jy[np.ix_(iw, iq)] += alpha * self.A - om * om * self.K_om
-            Jy[np.ix_(iw, iw)] += om * self.G
+            sq, sw = self._blocks
+            if sq is None or sw is None:  # not contiguous: open-mesh indexing
+                sq, sw = np.ix_(iw, iq), np.ix_(iw, iw)
+                Jy[sq] += alpha * self.A - om * om * self.K_om
+                Jy[sw] += om * self.G
+            else:
+                Jy[sw, sq] += alpha * self.A - om * om * self.K_om
+                Jy[sw, sw] += om * self.G
         if self.free:
             # θ' − Ω = 0;  d/dt ∂T/∂Ω − Q_θ = 0 (module docstring)
             ith, iom = self.ith, self.iom
@@ -246,6 +253,15 @@ class FlexibleCrankshaft:
         Jq = self.J_axis + 2.0 * float(self.c @ q) + float(q @ self.K_om @ q)
         return 0.5 * float(w @ self.M @ w + q @ self.K @ q + Jq * om * om) \
             + om * float(self.b @ w + w @ self.A @ q)
+
+
+def _as_slice(idx: np.ndarray) -> slice | None:
+    """The index set ``idx`` as a slice where it is contiguous and ascending (Jacobian
+    blocks as views, without ``np.ix_`` gathers), else None."""
+    idx = np.asarray(idx)
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return None
 
 
 class CrankNode:

@@ -111,7 +111,11 @@ from vengine.bearing.impedance import (
 )
 from vengine.bearing.reynolds import ReynoldsSettings
 from vengine.bearing.tables import BearingTables
-from vengine.components._kernels import subtract_product
+from vengine.components._kernels import (
+    journal_bearings_assemble,
+    journal_bearings_film,
+    subtract_product,
+)
 from vengine.components.crankshaft import CrankNode
 from vengine.errors import VengineInputError
 from vengine.solver.generalized_alpha import SolverFailure, Trajectory
@@ -231,6 +235,17 @@ class JournalBearing:
     def initial_state(self) -> np.ndarray:
         return np.zeros(0)
 
+    @property
+    def batch_key(self):
+        """Bearings on a crank node of an imposed frame, in the ground, a block point or a
+        con-rod big end, are evaluated by :class:`JournalBearingBatch`; others on their
+        own."""
+        return "journal_bearing" if _shell_kind(self) is not None else None
+
+    @classmethod
+    def batch(cls, members):
+        return JournalBearingBatch.build(members)
+
     def _evaluate(self, t: float, y: np.ndarray, ydot: np.ndarray) -> np.ndarray:
         """Bearing state in ``self._state`` and kernel output (OUT_SIZE,)."""
         pose = self.pin.pose(t, y, ydot)
@@ -296,6 +311,113 @@ class JournalBearing:
             "tilt_y": float(-self._state[5]), "tilt_z": float(self._state[4]),
             "contact_force": float(math.hypot(out[O_CONTACT], out[O_CONTACT + 1])),
         }
+
+
+def _shell_kind(b: JournalBearing) -> int | None:
+    """0 ground, 1 block point, 2 con-rod big end (the group kernel's shells), None: the
+    bearing is not for the kernel (pin not a crank node of an imposed frame, other
+    shell)."""
+    from vengine.components.block import BlockPoint
+    from vengine.components.conrod import BigEnd
+
+    if type(b.pin) is not CrankNode or b.pin.crank.free:
+        return None
+    if b.shell is None:
+        return 0
+    return {BlockPoint: 1, BigEnd: 2}.get(type(b.shell))
+
+
+class JournalBearingBatch:
+    """Hydrodynamic bearings on the crank nodes of one crank (imposed frame) in two
+    compiled passes (:func:`vengine.components._kernels.journal_bearings_film` per set of
+    database tables, then :func:`~vengine.components._kernels.journal_bearings_assemble`
+    for all): the terms of the members' :meth:`JournalBearing.residual` (equal to
+    rounding). Where a member's state or film load fails, nothing of the group is added
+    and every member evaluates on its own (which reports the failure, or adds NaN, as
+    before)."""
+
+    def __init__(self, members):
+        self.members = ms = tuple(members)
+        c = self.crank = ms[0].pin.crank
+        M, n = len(ms), c.n
+        i64 = np.int64
+        self.ciq = np.asarray(c.iq, dtype=i64)
+        self.ciw = np.asarray(c.iw, dtype=i64)
+        self.X0 = np.ascontiguousarray([b.pin.x0 for b in ms], dtype=float)
+        self.T = np.ascontiguousarray([b.pin.T for b in ms], dtype=float)
+        self.ROT = np.ascontiguousarray([b.pin.Rot for b in ms], dtype=float)
+        self.RX = np.ascontiguousarray([b.pin.Rx for b in ms], dtype=float)
+        self.KIND = np.array([_shell_kind(b) for b in ms], dtype=i64)
+        self.SQ = np.zeros((M, 6), dtype=i64)
+        self.SW = np.zeros((M, 6), dtype=i64)
+        self.NS = np.zeros(M, dtype=i64)
+        self.ZSC = np.zeros((M, 6, 6))
+        self.REST = np.zeros((M, 6))
+        self.ROD = np.zeros((M, 9))
+        for m, b in enumerate(ms):
+            if self.KIND[m] == 1:
+                blk = b.shell.block
+                self.SQ[m], self.SW[m], self.NS[m] = blk.iq, blk.iw, 6
+                self.ZSC[m], self.REST[m] = b.shell.Z, b.shell._rest
+            elif self.KIND[m] == 2:
+                r = b.shell.rod
+                self.SQ[m, :2], self.SW[m, :2], self.NS[m] = r.iq, r.iv, 2
+                self.ROD[m] = np.concatenate([r.ec, r.en, [r.x_axial, r.g.conrod_length,
+                                                           r.g.pin_offset]])
+        self.CEN = np.ascontiguousarray([b.centre for b in ms], dtype=float)
+        self.PARAMS = np.ascontiguousarray([b.impedance.arrays[-1] for b in ms], dtype=float)
+        self.MAXE = np.array([-1.0 if b.max_eccentricity is None else b.max_eccentricity
+                              for b in ms], dtype=float)
+        self.STATE = np.zeros((M, 10))
+        self.OUT = np.zeros((M, OUT_SIZE))
+        self.work = np.zeros(N_WORK)
+        self.ZP = np.zeros((M, 6, n))
+        self.ZDP = np.zeros((M, 6, n))
+        self.ZS = np.zeros((M, 6, 6))
+        self.ZDS = np.zeros((M, 6, 6))
+        self.NPSI = np.zeros((M, 3))
+        tables: dict[tuple, list[int]] = {}  # members sharing database tables: one pass
+        for m, b in enumerate(ms):
+            tables.setdefault(tuple(id(a) for a in b.impedance.arrays[:-1]), []).append(m)
+        self._passes = [(tuple(ms[idx[0]].impedance.arrays[:-1]), np.asarray(idx, dtype=i64))
+                        for idx in tables.values()]
+
+    @classmethod
+    def build(cls, members):
+        crank = members[0].pin.crank
+        if not _twinned(members) or any(b.pin.crank is not crank for b in members):
+            return None
+        return cls(members)
+
+    def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
+        if not _twinned(self.members):  # replaced after the build (tests)
+            for b in self.members:
+                b.residual(t, y, ydot, F, Jy, Jyd)
+            return
+        th, om, al = self.crank.frame(t, y, ydot)
+        th, om, al = float(th), float(om), float(al)
+        for arrays, idx in self._passes:
+            failed = journal_bearings_film(
+                th, om, al, y, ydot, self.ciq, self.ciw, idx, self.X0, self.T, self.ROT,
+                self.RX, self.KIND, self.SQ, self.SW, self.ZSC, self.REST, self.ROD,
+                self.CEN, *arrays, self.PARAMS, self.MAXE, self.STATE, self.OUT, self.work,
+                self.ZP, self.ZDP, self.ZS, self.ZDS, self.NPSI)
+            if failed >= 0:  # reported (or NaN added) as the members do
+                for b in self.members:
+                    b.residual(t, y, ydot, F, Jy, Jyd)
+                return
+        journal_bearings_assemble(self.ciq, self.ciw, self.KIND, self.SQ, self.SW, self.NS,
+                                  self.OUT, self.ZP, self.ZDP, self.ZS, self.ZDS, self.NPSI,
+                                  F, Jy)
+
+
+_TWIN = JournalBearing.residual
+
+
+def _twinned(members) -> bool:
+    """Plain :class:`JournalBearing` members with their own, unpatched residual."""
+    return JournalBearing.residual is _TWIN and all(
+        type(b) is JournalBearing and "residual" not in vars(b) for b in members)
 
 
 class ThrustBearing:

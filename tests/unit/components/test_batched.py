@@ -90,3 +90,60 @@ def test_a_replaced_residual_is_called_not_the_group_kernel(monkeypatch):
     engine.system.evaluate(0.0, y, np.zeros_like(y))
     assert calls == [c.name for c in engine.cylinders]
     assert len(build_engine(_model()).system._plan) == len(engine.system._plan) + 5
+
+
+HD_EXAMPLE = "examples/inline6/engine_hd.toml"
+
+
+def _hd_model(mode: str = "dynamometer"):
+    m = load_engine(HD_EXAMPLE)
+    return m.model_copy(update={"run": m.run.model_copy(update={"mode": mode})})
+
+
+@pytest.mark.parametrize("mode", ["dynamometer", "governor"])
+def test_batched_hd_cranktrain_matches_components(mode):
+    """HD main and big-end bearings (one compiled call each, imposed frame) and the con-rod
+    bodies (analytic block-wrench derivatives instead of complex step) against the
+    members' own residuals; a free frame keeps the bearings on their own."""
+    from vengine.components.conrod import ConrodBatch
+    from vengine.components.journal_bearing import JournalBearingBatch
+
+    engine = build_engine(_hd_model(mode))
+    batched = engine.system
+    kinds = {type(ev.__self__) for ev in batched._plan if hasattr(ev, "__self__")}
+    assert ConrodBatch in kinds
+    assert (JournalBearingBatch in kinds) == (not engine.crank.free)
+    reference = System(batched.components, batch=False)
+    rng = np.random.default_rng(3)
+    y0 = batched.initial_state()
+    for _ in range(3):
+        y = y0 + rng.normal(scale=1e-6, size=batched.size)
+        yd = rng.normal(scale=1e-1, size=batched.size)
+        ref = [a.copy() for a in reference.evaluate(0.0, y, yd)]
+        new = [a.copy() for a in batched.evaluate(0.0, y, yd)]
+        for a, b in zip(ref, new, strict=True):
+            # rounding, relative to each row's largest entry (film stiffnesses ~1e9 next to
+            # unit entries)
+            scale = np.abs(a).max(axis=-1, keepdims=True) + 1e-300
+            assert np.max(np.abs(b - a) / scale) < 1e-12
+
+
+def test_batched_hd_bearing_failure_is_reported_as_by_the_member():
+    from vengine.components.journal_bearing import BearingFailure
+
+    engine = build_engine(_hd_model())
+    batched = engine.system
+    reference = System(batched.components, batch=False)
+    y = batched.initial_state()
+    rod = engine.cylinders[2]
+    y[rod.iq[0]] += 1e-3  # big end 3 a millimetre off its pin
+    messages = []
+    for s in (reference, batched):
+        with pytest.raises(BearingFailure) as err:
+            s.evaluate(0.0, y, np.zeros_like(y))
+        messages.append(str(err.value))
+    assert messages[0] == messages[1] and "big_end_bearing_3" in messages[0]
+    y[rod.iq[0]] = np.nan  # non-finite state: NaN residual, as the member adds
+    F_ref = reference.evaluate(0.0, y, np.zeros_like(y))[0].copy()
+    F_new = batched.evaluate(0.0, y, np.zeros_like(y))[0].copy()
+    np.testing.assert_array_equal(np.isnan(F_new), np.isnan(F_ref))
