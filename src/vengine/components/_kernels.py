@@ -778,13 +778,16 @@ def _rows_sub(J, rows, cols, Z, M, k):
 
 @njit(cache=True)
 def _cols_prod(D, Z, k, out):
-    """``out[:, :k] = D @ Z[:, :k]`` (6×6 times 6×k)."""
+    """``out[:, :k] = D @ Z[:, :k]`` (6×6 times 6×k), the zero entries of D skipped (the
+    bearing's D matrices have two zero rows and one or two zero columns)."""
     for a in range(6):
         for b in range(k):
-            acc = 0.0
-            for r in range(6):
-                acc += D[a, r] * Z[r, b]
-            out[a, b] = acc
+            out[a, b] = 0.0
+        for r in range(6):
+            d = D[a, r]
+            if d != 0.0:
+                for b in range(k):
+                    out[a, b] += d * Z[r, b]
 
 
 @njit(cache=True)
@@ -894,3 +897,40 @@ def journal_bearings_assemble(ciq, ciw, KIND, SQ, SW, NS, OUT, ZP, ZDP, ZS, ZDS,
         _rows_sub(Jy, sw, ciw, Zs, P2, k)
     _scatter_sub(Jy, ciw, ciq, G @ Kq)
     _scatter_sub(Jy, ciw, ciw, G @ Kw)
+
+
+@njit(cache=True)
+def mounts_batch(y, biq, biw, Z, REST, K, C, F):
+    """All linear mounts of one block (``Mount.residual`` for each member k): the
+    displacement ``(r̄ + Z q) − r̄`` and rate ``Z w`` of the mount point (``Z[k]``,
+    ``REST[k]``), wrench ``−(K d + C ḋ)`` on the block's velocity rows by ``Zᵀ`` (the
+    Jacobian is constant)."""
+    M = Z.shape[0]
+    q = np.empty(6)
+    w = np.empty(6)
+    for a in range(6):
+        q[a] = y[biq[a]]
+        w[a] = y[biw[a]]
+    d = np.empty(6)
+    dd = np.empty(6)
+    wr = np.empty(6)
+    for m in range(M):
+        Zm, rest, Km, Cm = Z[m], REST[m], K[m], C[m]
+        for a in range(6):
+            zq = 0.0
+            zw = 0.0
+            for b in range(6):
+                zq += Zm[a, b] * q[b]
+                zw += Zm[a, b] * w[b]
+            d[a] = (rest[a] + zq) - rest[a]
+            dd[a] = zw
+        for a in range(6):
+            acc = 0.0
+            for b in range(6):
+                acc += Km[a, b] * d[b] + Cm[a, b] * dd[b]
+            wr[a] = -acc
+        for a in range(6):
+            acc = 0.0
+            for b in range(6):
+                acc += Zm[b, a] * wr[b]
+            F[biw[a]] -= acc

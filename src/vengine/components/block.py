@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vengine.components._kernels import subtract_product
+from vengine.components._kernels import mounts_batch, subtract_product
 from vengine.errors import VengineInputError
 from vengine.system.component import Layout
 
@@ -302,6 +302,15 @@ class Mount:
     def initial_state(self) -> np.ndarray:
         return np.zeros(0)
 
+    @property
+    def batch_key(self):
+        """The mounts of one block are evaluated together (:class:`MountBatch`)."""
+        return ("mount", id(self.port.block))
+
+    @classmethod
+    def batch(cls, members):
+        return MountBatch.build(members)
+
     def wrench(self, t, y, ydot) -> np.ndarray:
         d, dd, _ = self.port.displacement(t, y, ydot)
         return -(self.K @ d + self.C @ dd)
@@ -324,3 +333,43 @@ class Mount:
     def energy(self, t, y) -> float:
         d, _, _ = self.port.displacement(t, y, np.zeros_like(y))
         return 0.5 * float(d @ self.K @ d)
+
+
+class MountBatch:
+    """The mounts of one block in one compiled call
+    (:func:`vengine.components._kernels.mounts_batch`): the residual terms of the members'
+    :meth:`Mount.residual` (equal to rounding; their Jacobian is constant)."""
+
+    def __init__(self, members):
+        self.members = ms = tuple(members)
+        blk = ms[0].port.block
+        self.biq = np.asarray(blk.iq, dtype=np.int64)
+        self.biw = np.asarray(blk.iw, dtype=np.int64)
+        self.Z = np.ascontiguousarray([m.port.Z for m in ms], dtype=float)
+        self.REST = np.ascontiguousarray([m.port._rest for m in ms], dtype=float)
+        self.K = np.ascontiguousarray([m.K for m in ms], dtype=float)
+        self.C = np.ascontiguousarray([m.C for m in ms], dtype=float)
+
+    @classmethod
+    def build(cls, members):
+        if not _twinned(members):
+            return None
+        return cls(members)
+
+    def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
+        if not _twinned(self.members):  # replaced after the build (tests)
+            for m in self.members:
+                m.residual(t, y, ydot, F, Jy, Jyd)
+            return
+        mounts_batch(y, self.biq, self.biw, self.Z, self.REST, self.K, self.C, F)
+
+
+_TWIN = Mount.residual
+
+
+def _twinned(members) -> bool:
+    """Plain :class:`Mount` members on :class:`BlockPoint` ports, residual unpatched."""
+    return Mount.residual is _TWIN and all(
+        type(m) is Mount and "residual" not in vars(m) and type(m.port) is BlockPoint
+        and "displacement" not in vars(m.port) and "wrench" not in vars(m)
+        for m in members)

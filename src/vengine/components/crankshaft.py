@@ -178,15 +178,17 @@ class FlexibleCrankshaft:
         """Residual rows (module docstring). The state-independent part of the Jacobian is
         in :meth:`constant_jacobian`; the rotating-frame terms (speed-dependent) here."""
         iq, iw = self.iq, self.iw
-        q, w, wd = y[iq], y[iw], ydot[iw]
+        sq, sw = self._blocks
+        rq = iq if sq is None else sq  # a slice where contiguous (views, no gathers)
+        rw = iw if sw is None else sw
+        q, w, wd = y[rq], y[rw], ydot[rw]
         _, om, alpha = self.frame(t, y, ydot)
-        F[iq] += ydot[iq] - w
+        F[rq] += ydot[rq] - w
         Aq = self.A @ q
         Kq = self.K_om @ q
-        F[iw] += (self.M @ wd + self.C @ w + self.K @ q + self.b * alpha
+        F[rw] += (self.M @ wd + self.C @ w + self.K @ q + self.b * alpha
                   + om * (self.G @ w) + alpha * Aq - om * om * (Kq + self.c))
         if self.rotating_frame_terms:
-            sq, sw = self._blocks
             if sq is None or sw is None:  # not contiguous: open-mesh indexing
                 sq, sw = np.ix_(iw, iq), np.ix_(iw, iw)
                 Jy[sq] += alpha * self.A - om * om * self.K_om

@@ -376,11 +376,18 @@ class JournalBearingBatch:
         self.ZS = np.zeros((M, 6, 6))
         self.ZDS = np.zeros((M, 6, 6))
         self.NPSI = np.zeros((M, 3))
-        tables: dict[tuple, list[int]] = {}  # members sharing database tables: one pass
+        # members with equal database tables (the mains, the big ends): one pass each
+        passes: list[tuple[tuple, list[int]]] = []
         for m, b in enumerate(ms):
-            tables.setdefault(tuple(id(a) for a in b.impedance.arrays[:-1]), []).append(m)
-        self._passes = [(tuple(ms[idx[0]].impedance.arrays[:-1]), np.asarray(idx, dtype=i64))
-                        for idx in tables.values()]
+            arrays = tuple(b.impedance.arrays[:-1])
+            for tabs, idx in passes:
+                if all(a is c or (a.shape == c.shape and np.array_equal(a, c))
+                       for a, c in zip(arrays, tabs, strict=True)):
+                    idx.append(m)
+                    break
+            else:
+                passes.append((arrays, [m]))
+        self._passes = [(tabs, np.asarray(idx, dtype=i64)) for tabs, idx in passes]
 
     @classmethod
     def build(cls, members):
