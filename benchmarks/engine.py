@@ -11,7 +11,10 @@ time of one evaluation. One core: the BLAS/OpenMP thread counts are set to 1 bef
 is imported (OpenBLAS reads them when it loads).
 
 Usage: ``python benchmarks/engine.py [--cycles 10] [--runs 3] [--step 0.5]
-[--example examples/inline6/engine_linear.toml]``
+[--example examples/inline6/engine.toml] [--no-cold-start] [--no-baseline]``
+(default example: the HD cranktrain ``examples/inline6/engine_hd.toml``; its bearing
+databases must be in the cache, else their first build, ~60 s each, is timed as the cold
+start).
 """
 
 from __future__ import annotations
@@ -36,7 +39,7 @@ from vengine.build import build_engine  # noqa: E402
 from vengine.model.engine import load_engine  # noqa: E402
 from vengine.run import run_steady  # noqa: E402
 
-EXAMPLE = "examples/inline6/engine.toml"
+EXAMPLE = "examples/inline6/engine_hd.toml"
 
 
 def cold_start(example: str) -> float:
@@ -76,10 +79,10 @@ def per_cycle(model, cycles: int, runs: int, step: float) -> tuple[float, dict]:
         del system.evaluate
         y = system.initial_state()
         yd = np.zeros_like(y)
-        evaluate(1e-3, y, yd)
+        evaluate(0.0, y, yd)  # the initial state is consistent at t = 0 (HD films)
         t = time.perf_counter()
         for _ in range(200):
-            evaluate(1e-3, y, yd)
+            evaluate(0.0, y, yd)
         info = {"states": system.size, "cycles": res.cycles,
                 "steps_per_s": res.steps_per_second,
                 "evals_per_step": count[0] / max(steps, 1),
@@ -94,9 +97,14 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--step", type=float, default=1.0)  # accepted by the step test
     ap.add_argument("--example", default=EXAMPLE)
+    ap.add_argument("--no-cold-start", action="store_true",
+                    help="skip the cold start (a fresh process with an empty numba cache)")
+    ap.add_argument("--no-baseline", action="store_true",
+                    help="skip the linear-bearing baseline")
     a = ap.parse_args()
-    print(f"cold start (empty numba cache, build + 1 coarse cycle): "
-          f"{cold_start(a.example):.1f} s (target <= 30 s)")
+    if not a.no_cold_start:
+        print(f"cold start (empty numba cache, build + 1 coarse cycle): "
+              f"{cold_start(a.example):.1f} s (target <= 30 s)")
     model = load_engine(a.example)
     build_engine(model)  # warm the caches (database, JIT)
     s, info = per_cycle(model, a.cycles, a.runs, a.step)
@@ -106,7 +114,7 @@ def main() -> None:
           f"wall time of an idle core), {info['steps_per_s']:.0f} steps/s, "
           f"{info['evals_per_step']:.2f} evaluations per step, "
           f"{info['eval_ms']:.3f} ms per evaluation")
-    if model.main_bearings.model != "linear":
+    if model.main_bearings.model != "linear" and not a.no_baseline:
         from vengine.model.engine import LinearBearings
 
         lin = model.model_copy(update={"main_bearings": LinearBearings(stiffness=1e9,

@@ -765,15 +765,14 @@ def journal_bearings_film(th, om, al, y, ydot, ciq, ciw, members, X0, T, ROT, RX
 
 @njit(cache=True)
 def _rows_sub(J, rows, cols, Z, M, k):
-    """``J[rows[:k], cols] −= Z[:, :k]ᵀ M`` (Z: 6×≥k, M: 6×c)."""
+    """``J[rows[:k], cols] −= Z[:, :k]ᵀ M`` (Z: 6×≥k, M: 6×c) for an M from the bearing's
+    D matrices: its rows 0 and 3 (axial force, moment about x) are zero and skipped."""
     c = M.shape[1]
     for a in range(k):
         ra = rows[a]
+        z1, z2, z4, z5 = Z[1, a], Z[2, a], Z[4, a], Z[5, a]
         for b in range(c):
-            acc = 0.0
-            for r in range(6):
-                acc += Z[r, a] * M[r, b]
-            J[ra, cols[b]] -= acc
+            J[ra, cols[b]] -= z1 * M[1, b] + z2 * M[2, b] + z4 * M[4, b] + z5 * M[5, b]
 
 
 @njit(cache=True)
@@ -798,14 +797,20 @@ def journal_bearings_assemble(ciq, ciw, KIND, SQ, SW, NS, OUT, ZP, ZDP, ZS, ZDS,
     on the shell (``NS[m]`` shell columns), with the chain rule of the film Jacobian through
     the constant maps pose → bearing state (``D_pos = W_MAP J S_POS``, ``D_vel = W_MAP J
     (S_VEL + E_SPIN_PIN)``, ``Ds_vel = W_MAP J (E_SPIN_SHELL − S_VEL)``, written out: the
-    maps only select and negate entries). The crank–crank blocks of all members are one
-    product ``G K`` (``G = [Zp,1ᵀ … Zp,Mᵀ]`` over the pose rows that carry load: the
-    wrench has no axial force and no moment about x)."""
+    maps only select and negate entries). The wrench has no axial force and no moment
+    about x: only the pose rows 1, 2, 4, 5 carry load. The crank–crank blocks of all
+    members are one product ``G K`` (``G = [Zp,1ᵀ … Zp,Mᵀ]``, ``K`` the members'
+    ``D_pos Zp + D_vel Zd_p`` and ``D_vel Zp`` stacked), and so are the blocks between
+    the crank and the block (one block: all block-shell members share ``SQ``, ``SW``);
+    a big end's blocks with its rod are added per member."""
     M = KIND.shape[0]
     n = ciq.shape[0]
     G = np.empty((n, 4 * M))
     Kq = np.empty((4 * M, n))
     Kw = np.empty((4 * M, n))
+    H = np.zeros((6, 4 * M))  # [Zs,mᵀ] of the block-shell members (block rows)
+    Bq = np.zeros((4 * M, 6))  # their Ds_pos Zs + Ds_vel Zd_s = −D_pos Zs (Zd_s = 0)
+    Bw = np.zeros((4 * M, 6))  # their Ds_vel Zs
     wr = np.zeros(6)
     Dp = np.zeros((6, 6))
     Dv = np.zeros((6, 6))
@@ -813,10 +818,14 @@ def journal_bearings_assemble(ciq, ciw, KIND, SQ, SW, NS, OUT, ZP, ZDP, ZS, ZDS,
     WJ = np.zeros((6, 10))
     P1 = np.empty((6, n))
     P2 = np.empty((6, n))
+    P3 = np.empty((6, n))
     S1 = np.empty((6, 6))
     S2 = np.empty((6, 6))
     S3 = np.empty((6, 6))
     rows4 = (1, 2, 4, 5)
+    with_block = False
+    bq = SQ[0]
+    bw = SW[0]
     for m in range(M):
         out = OUT[m]
         # w = W_MAP (Fx, Fy, Mx, My) = (0, Fx, Fy, 0, −My, Mx); WJ = W_MAP J
@@ -837,6 +846,7 @@ def journal_bearings_assemble(ciq, ciw, KIND, SQ, SW, NS, OUT, ZP, ZDP, ZS, ZDS,
         # pin rows: F −= Zpᵀ w; Jy[w, q] −= Zpᵀ (D_pos Zp + D_vel Zd_p), Jy[w, w] −= Zpᵀ D_vel Zp
         _cols_prod(Dp, Zp, n, P1)
         _cols_prod(Dv, Zdp, n, P2)
+        _cols_prod(Dv, Zp, n, P3)
         for a in range(n):
             F[ciw[a]] -= Zp[1, a] * wr[1] + Zp[2, a] * wr[2] + Zp[4, a] * wr[4] \
                 + Zp[5, a] * wr[5]
@@ -845,13 +855,9 @@ def journal_bearings_assemble(ciq, ciw, KIND, SQ, SW, NS, OUT, ZP, ZDP, ZS, ZDS,
             c = 4 * m + i
             for a in range(n):
                 G[a, c] = Zp[r, a]
-                Kq[c, a] = P1[r, a] + P2[r, a]
-        _cols_prod(Dv, Zp, n, P2)
-        for i in range(4):
-            r = rows4[i]
-            c = 4 * m + i
-            for a in range(n):
-                Kw[c, a] = P2[r, a]
+                P1[r, a] += P2[r, a]
+                Kq[c, a] = P1[r, a]
+                Kw[c, a] = P3[r, a]
         kind = KIND[m]
         if kind == 0:
             continue
@@ -875,28 +881,39 @@ def journal_bearings_assemble(ciq, ciw, KIND, SQ, SW, NS, OUT, ZP, ZDP, ZS, ZDS,
             for b in range(k):
                 S1[a, b] = -S3[a, b]
         _rows_sub(Jy, sw, sw[:k], Zs, S1[:, :k], k)
-        # cross terms: pin rows through the shell's pose
+        # cross terms: pin rows through the shell's pose (Ds_pos Zs + Ds_vel Zd_s,
+        # Ds_vel Zs), shell rows through the pin's (−(D_pos Zp + D_vel Zd_p), −D_vel Zp)
         _cols_prod(Dsv, Zds, k, S1)
         _cols_prod(Dp, Zs, k, S2)
         for a in range(6):
             for b in range(k):
                 S1[a, b] -= S2[a, b]
+        if kind == 1:  # into the stacked products with the block
+            with_block = True
+            bq, bw = sq, sw
+            for i in range(4):
+                r = rows4[i]
+                c = 4 * m + i
+                for a in range(6):
+                    H[a, c] = Zs[r, a]
+                    Bq[c, a] = S1[r, a]
+                    Bw[c, a] = S3[r, a]
+            continue
         _rows_sub(Jy, ciw, sq[:k], Zp, S1[:, :k], n)
         _rows_sub(Jy, ciw, sw[:k], Zp, S3[:, :k], n)
-        # shell rows through the pin's pose
-        _cols_prod(Dp, Zp, n, P1)
-        _cols_prod(Dv, Zdp, n, P2)
-        for a in range(6):
+        for r in rows4:
             for b in range(n):
-                P1[a, b] = -(P1[a, b] + P2[a, b])
+                P1[r, b] = -P1[r, b]
+                P3[r, b] = -P3[r, b]
         _rows_sub(Jy, sw, ciq, Zs, P1, k)
-        _cols_prod(Dv, Zp, n, P2)
-        for a in range(6):
-            for b in range(n):
-                P2[a, b] = -P2[a, b]
-        _rows_sub(Jy, sw, ciw, Zs, P2, k)
+        _rows_sub(Jy, sw, ciw, Zs, P3, k)
     _scatter_sub(Jy, ciw, ciq, G @ Kq)
     _scatter_sub(Jy, ciw, ciw, G @ Kw)
+    if with_block:
+        _scatter_sub(Jy, ciw, bq, G @ Bq)
+        _scatter_sub(Jy, ciw, bw, G @ Bw)
+        _scatter_sub(Jy, bw, ciq, -(H @ Kq))
+        _scatter_sub(Jy, bw, ciw, -(H @ Kw))
 
 
 @njit(cache=True)

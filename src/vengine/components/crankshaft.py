@@ -184,17 +184,32 @@ class FlexibleCrankshaft:
         q, w, wd = y[rq], y[rw], ydot[rw]
         _, om, alpha = self.frame(t, y, ydot)
         F[rq] += ydot[rq] - w
-        Aq = self.A @ q
-        Kq = self.K_om @ q
-        F[rw] += (self.M @ wd + self.C @ w + self.K @ q + self.b * alpha
-                  + om * (self.G @ w) + alpha * Aq - om * om * (Kq + self.c))
+        if not self.free:
+            # imposed frame: the w rows as one product [M C K G A K_Ω] (wd, w, q, Ωw, αq,
+            # −Ω²q) (the sum of the six products below, summed in another order)
+            H = self._stacked()
+            n = self.n
+            v = self._v
+            v[:n], v[n:2 * n], v[2 * n:3 * n] = wd, w, q
+            np.multiply(w, om, out=v[3 * n:4 * n])
+            np.multiply(q, alpha, out=v[4 * n:5 * n])
+            np.multiply(q, -om * om, out=v[5 * n:])
+            F[rw] += H @ v + (self.b * alpha - (om * om) * self.c)
+        else:
+            Aq = self.A @ q
+            Kq = self.K_om @ q
+            F[rw] += (self.M @ wd + self.C @ w + self.K @ q + self.b * alpha
+                      + om * (self.G @ w) + alpha * Aq - om * om * (Kq + self.c))
         if self.rotating_frame_terms:
             if sq is None or sw is None:  # not contiguous: open-mesh indexing
                 sq, sw = np.ix_(iw, iq), np.ix_(iw, iw)
                 Jy[sq] += alpha * self.A - om * om * self.K_om
                 Jy[sw] += om * self.G
             else:
-                Jy[sw, sq] += alpha * self.A - om * om * self.K_om
+                if alpha != 0.0:
+                    Jy[sw, sq] += alpha * self.A - om * om * self.K_om
+                else:  # α A = 0 exactly
+                    Jy[sw, sq] -= (om * om) * self.K_om
                 Jy[sw, sw] += om * self.G
         if self.free:
             # θ' − Ω = 0;  d/dt ∂T/∂Ω − Q_θ = 0 (module docstring)
@@ -214,6 +229,17 @@ class FlexibleCrankshaft:
                 # w rows: ∂/∂Ω and ∂/∂Ω̇
                 Jy[iw, iom] += self.G @ w - 2.0 * om * cK
                 Jyd[iw, iom] += Aq
+
+    def _stacked(self) -> np.ndarray:
+        """``[M C K G A K_Ω]`` (n × 6n) for :meth:`residual`, rebuilt when one of the
+        matrices is replaced."""
+        mats = (self.M, self.C, self.K, self.G, self.A, self.K_om)
+        key = tuple(id(m) for m in mats)
+        if getattr(self, "_stack_key", None) != key:
+            self._stack = np.ascontiguousarray(np.hstack(mats))
+            self._v = np.empty(6 * self.n)
+            self._stack_key = key
+        return self._stack
 
     def constant_jacobian(self, Jy, Jyd) -> None:
         iq, iw = self.iq, self.iw

@@ -394,6 +394,9 @@ class JournalBearingBatch:
         crank = members[0].pin.crank
         if not _twinned(members) or any(b.pin.crank is not crank for b in members):
             return None
+        blocks = {id(b.shell.block) for b in members if _shell_kind(b) == 1}
+        if len(blocks) > 1:  # the kernel stacks the crank–block terms of one block
+            return None
         return cls(members)
 
     def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
