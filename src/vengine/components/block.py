@@ -357,7 +357,7 @@ class MountBatch:
         return cls(members)
 
     def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
-        if not _twinned(self.members):  # replaced after the build (tests)
+        if Mount.residual is not _TWIN:  # replaced after the build (tests)
             for m in self.members:
                 m.residual(t, y, ydot, F, Jy, Jyd)
             return

@@ -371,7 +371,7 @@ class ConrodBatch:
         return cls(members)
 
     def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
-        if not _twinned(self.members):  # replaced after the build (tests)
+        if ConrodPiston.residual is not _TWIN:  # replaced after the build (tests)
             for c in self.members:
                 c.residual(t, y, ydot, F, Jy, Jyd)
             return

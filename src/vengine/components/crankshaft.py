@@ -261,8 +261,12 @@ class FlexibleCrankshaft:
         """Absolute angular velocity of each named node, and the twist pulley − flywheel."""
         out: dict[str, float] = {}
         angles = {}
+        nodes = self.__dict__.setdefault("_output_nodes", {})  # ports built once
         for label, nid in self.named_nodes.items():
-            a, rate, _ = self.node(nid).angle(t, y, ydot)
+            node = nodes.get(nid)
+            if node is None:
+                node = nodes[nid] = self.node(nid)
+            a, rate, _ = node.angle(t, y, ydot)
             out[f"{label}_angular_velocity"] = float(rate)
             angles[label] = a
         if "pulley" in angles and "flywheel" in angles:

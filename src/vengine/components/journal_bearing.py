@@ -230,7 +230,7 @@ class JournalBearing:
 
     # --- Component interface ---------------------------------------------------------
     def bind(self, layout: Layout) -> None:
-        pass
+        self._group = None  # set by a JournalBearingBatch built for this layout
 
     def initial_state(self) -> np.ndarray:
         return np.zeros(0)
@@ -298,9 +298,15 @@ class JournalBearing:
         _cross(ms, mp, -D_pos, -D_vel, Jy, Jyd)  # shell rows, pin columns
 
     def outputs(self, t, y, ydot) -> dict[str, float]:
-        out = self._evaluate(t, y, ydot)
+        group = getattr(self, "_group", None)
+        film = None if group is None else group.film(self, t, y, ydot)
+        if film is None:
+            out = self._evaluate(t, y, ydot)
+            x = self._state
+        else:  # the group kernel's first pass for this member (same state and film load)
+            x, out = film
         w = W_MAP @ out[0:4]
-        ey, ez = self._state[0], self._state[1]
+        ey, ez = x[0], x[1]
         return {
             "force_y": float(w[1]), "force_z": float(w[2]),
             "moment_y": float(w[4]), "moment_z": float(w[5]),
@@ -308,7 +314,7 @@ class JournalBearing:
             "min_film_thickness": float(out[O_HMIN]),
             "min_film_angle": float(math.degrees(math.atan2(ez, ey)) % 360.0),
             "eccentricity_y": float(ey), "eccentricity_z": float(ez),
-            "tilt_y": float(-self._state[5]), "tilt_z": float(self._state[4]),
+            "tilt_y": float(-x[5]), "tilt_z": float(x[4]),
             "contact_force": float(math.hypot(out[O_CONTACT], out[O_CONTACT + 1])),
         }
 
@@ -388,6 +394,29 @@ class JournalBearingBatch:
             else:
                 passes.append((arrays, [m]))
         self._passes = [(tabs, np.asarray(idx, dtype=i64)) for tabs, idx in passes]
+        self._single = {}  # member → (its tables, [its index]) for outputs
+        for tabs, idx in self._passes:
+            for m in idx:
+                self._single[int(m)] = (tabs, np.array([m], dtype=i64))
+        for b in ms:
+            b._group = self
+        self._index = {id(b): m for m, b in enumerate(ms)}
+
+    def film(self, member, t, y, ydot):
+        """(bearing state, film output) of one member by the group's first pass (for its
+        outputs), or None where it fails (the member's own evaluation reports it)."""
+        if JournalBearing._evaluate is not _EVALUATE:
+            return None
+        m = self._index[id(member)]
+        tabs, idx = self._single[m]
+        th, om, al = self.crank.frame(t, y, ydot)
+        if journal_bearings_film(
+                float(th), float(om), float(al), y, ydot, self.ciq, self.ciw, idx, self.X0,
+                self.T, self.ROT, self.RX, self.KIND, self.SQ, self.SW, self.ZSC, self.REST,
+                self.ROD, self.CEN, *tabs, self.PARAMS, self.MAXE, self.STATE, self.OUT,
+                self.work, self.ZP, self.ZDP, self.ZS, self.ZDS, self.NPSI) >= 0:
+            return None
+        return self.STATE[m].copy(), self.OUT[m].copy()
 
     @classmethod
     def build(cls, members):
@@ -400,7 +429,7 @@ class JournalBearingBatch:
         return cls(members)
 
     def residual(self, t, y, ydot, F, Jy, Jyd) -> None:
-        if not _twinned(self.members):  # replaced after the build (tests)
+        if JournalBearing.residual is not _TWIN:  # replaced after the build (tests)
             for b in self.members:
                 b.residual(t, y, ydot, F, Jy, Jyd)
             return
@@ -422,6 +451,7 @@ class JournalBearingBatch:
 
 
 _TWIN = JournalBearing.residual
+_EVALUATE = JournalBearing._evaluate
 
 
 def _twinned(members) -> bool:
