@@ -253,6 +253,25 @@ def build_engine(model: EngineModel, rotation: Rotation | None = None) -> Engine
                         info, block, mounts, big_ends)
 
 
+def prepare_databases(model: EngineModel) -> int:
+    """Build (once, cached) the bearing databases ``model`` will ask for: the main and
+    big-end bearings that are hydrodynamic and name no database file. Returns how many
+    width ratios were checked. A sweep calls this in its driver, so that the build runs
+    in parallel there rather than once in every worker."""
+    from vengine.components.journal_bearing import cached_database
+
+    ratios = set()
+    mb = model.main_bearings
+    if getattr(mb, "model", None) == "hydrodynamic" and not mb.database:
+        ratios.add(mb.width / mb.diameter)
+    be = model.big_end_bearings
+    if be is not None and not be.database:
+        ratios.add(be.width / be.diameter)
+    for r in sorted(ratios):
+        cached_database(r)
+    return len(ratios)
+
+
 def _big_end_bearing(model: EngineModel, name: str, pin, shell):
     """HD big-end bearing: crank pin node in the con-rod's big-end bore (``shell``: the
     :class:`~vengine.components.conrod.BigEnd` port); database file or cached build."""

@@ -500,6 +500,9 @@ def run_sweep(
     outcomes = {r: _outcome(ds, "reused") for r, ds in done.items()}
     n_used = 0
     if todo:
+        from vengine.build import prepare_databases
+
+        prepare_databases(model)  # once, here, on all cores: not in every worker
         n_local = min(n_workers or os.cpu_count() or 1, len(todo))
         ctx = (contextlib.nullcontext(client) if client is not None
                else _cluster(scheduler, n_local, retries, connect_timeout))

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import multiprocessing
 import os
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -178,6 +179,10 @@ def build_database(
         all_tasks += tasks
         all_where += [(k,) + w for w in where]
     n_workers = workers or os.cpu_count() or 1
+    if multiprocessing.current_process().daemon:
+        # a daemonic process (a Dask or multiprocessing worker) may not start children:
+        # build serially there (a sweep builds its databases in the driver beforehand)
+        n_workers = 1
     bar = progress.add_task("bearing database", total=len(all_tasks)) if progress else None
     out = [{p: np.full(grid.shape + (4,), np.nan) for p in PROBLEMS} for _ in width_ratios]
     chunk = max(1, len(all_tasks) // (n_workers * 16))
