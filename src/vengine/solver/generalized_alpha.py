@@ -14,6 +14,13 @@ h → ∞ (ρ∞ = 1: no numerical dissipation — the trapezoidal rule, which c
 energy of linear undamped systems; ρ∞ < 1 damps unresolved high frequencies such as
 stiff film modes). Newton matrix: ``αf γ h ∂F/∂y + αm ∂F/∂ẏ`` (dense LU).
 
+Newton stops when the scaled increment ``‖h γ Δa‖ = max_i |h γ Δa_i| / (atol_i + rtol
+|y_i|)`` is ≤ 1, or (``convergence = "contraction"``, default) from the second iteration on
+when the error left after it, estimated from the observed contraction ``θ = ‖Δ_k‖ /
+‖Δ_{k−1}‖ < 1`` as ``θ/(1 − θ) ‖Δ_k‖``, is ≤ 1 (Hairer & Wanner, *Solving Ordinary
+Differential Equations II*, 2nd ed., §IV.8, eqs (8.10)–(8.11)): with Newton's fast
+contraction that saves the last, merely confirming iteration.
+
 Failure handling: a Newton iteration that does not converge, gives NaN/inf, or that a
 component refuses (it raises :class:`VengineSolverError`, e.g. a bearing pushed beyond its
 eccentricity guard) is retried with the step cut in halves (up to ``max_halvings``);
@@ -24,6 +31,7 @@ everything computed so far.
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -45,6 +53,12 @@ class SolverSettings:
     max_newton: int = 12
     max_halvings: int = 6
     jacobian_every_iteration: bool = True
+    convergence: str = "contraction"  # or "increment": stop only when ‖h γ Δa‖ <= 1
+
+    def __post_init__(self) -> None:
+        if self.convergence not in ("contraction", "increment"):
+            raise VengineInputError(f"convergence = {self.convergence!r}; allowed "
+                                    "'contraction' or 'increment'")
 
     def coefficients(self) -> tuple[float, float, float]:
         r = self.rho_inf
@@ -162,6 +176,8 @@ def _step(system: System, t: float, h: float, y: np.ndarray, yd: np.ndarray,
     am, af, gamma = work.coefficients
     a = yd.copy() if guess is None else guess.copy()  # predictor
     lu = None
+    contraction = s.convergence == "contraction"
+    previous = math.inf
     for it in range(1, s.max_newton + 1):
         y1 = y + h * ((1.0 - gamma) * yd + gamma * a)
         try:
@@ -179,9 +195,14 @@ def _step(system: System, t: float, h: float, y: np.ndarray, yd: np.ndarray,
         a += da
         if not np.all(np.isfinite(a)):
             return None
-        if np.all(np.abs(h * gamma * da) <= work.scales(y1)):
-            y1 = y + h * ((1.0 - gamma) * yd + gamma * a)
-            return y1, a, it
+        norm = float(np.max(np.abs(h * gamma * da) / work.scales(y1)))
+        if norm <= 1.0:
+            return y + h * ((1.0 - gamma) * yd + gamma * a), a, it
+        if contraction and it >= 2:
+            theta = norm / previous
+            if theta < 1.0 and theta / (1.0 - theta) * norm <= 1.0:
+                return y + h * ((1.0 - gamma) * yd + gamma * a), a, it
+        previous = norm
     return None
 
 

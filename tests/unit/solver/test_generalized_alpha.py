@@ -104,3 +104,39 @@ def test_failure_names_time_component_state_and_keeps_results():
     msg = str(err.value)
     assert "t = 0.05" in msg and "'spring'" in msg and "'v'" in msg
     assert len(err.value.trajectory.t) >= 50
+
+
+class Duffing(Oscillator):
+    """Hardening spring m ẍ + k x (1 + (x/x_ref)²) = 0: Newton needs several iterations."""
+
+    def residual(self, t, y, ydot, F, Jy, Jyd):
+        super().residual(t, y, ydot, F, Jy, Jyd)
+        ix, iv = self.i
+        x, xr = y[ix], 0.004
+        F[iv] += self.k * x**3 / xr**2
+        Jy[iv, ix] += 3.0 * self.k * x**2 / xr**2
+
+
+def test_contraction_stop_saves_iterations_within_the_tolerance():
+    """Hairer & Wanner's stop (estimated remaining error θ/(1−θ)‖Δ‖ <= 1) against the
+    plain one (‖Δ‖ <= 1): fewer Newton iterations, the same trajectory to the tolerance."""
+    runs = {}
+    for rule in ("increment", "contraction"):
+        osc = Duffing()
+        sys_ = System([osc])
+        s = SolverSettings(rho_inf=1.0, rtol=1e-6, atol=1e-12, convergence=rule)
+        runs[rule] = integrate(sys_, osc.initial_state(), 0.0, 5e-3, 400, s)
+    inc, con = runs["increment"], runs["contraction"]
+    assert con.stats["newton"] < 0.9 * inc.stats["newton"]
+    x_inc = np.array(inc.y)[:, 0]
+    x_con = np.array(con.y)[:, 0]
+    # both stop with the Newton error below rtol = 1e-6 (relative): the trajectories agree
+    # to that over 400 steps (measured 9e-12: the skipped iteration's change is ~θ‖Δ‖²)
+    assert np.max(np.abs(x_con - x_inc)) < 1e-6 * np.max(np.abs(x_inc))
+
+
+def test_unknown_convergence_rule_is_refused():
+    from vengine.errors import VengineInputError
+
+    with pytest.raises(VengineInputError, match="convergence"):
+        SolverSettings(convergence="sometimes")
