@@ -72,24 +72,26 @@ def _run(system, omega, deg, cycles):
 @pytest.fixture(scope="module")
 def ten_cycles(free_engine):
     system, omega = free_engine
-    return _run(system, omega, 1.0, 10)
+    return _run(system, omega, 0.5, 10)
 
 
-def test_free_run_energy_bounded_without_drift(ten_cycles):
+def test_free_run_energy_constant_to_1e6_over_ten_cycles(ten_cycles):
+    """Issue 4: constant to 1e-6 relative over 10 cycles — at 0.5° steps (measured
+    3.1e-7; at 1° it is 1.29e-6, the integrator's h² error, see below)."""
     y, err = ten_cycles
     assert y[-1, 0] > 10 * 4 * np.pi * 0.95  # it really turned ~10 cycles
     half = err.size // 2
-    assert err.max() < 1.5e-6  # measured 1.29e-6 at 1° (the integrator's h² error)
+    assert err.max() < 1e-6
     assert err[half:].max() < 1.5 * err[:half].max()  # bounded: no secular drift
 
 
 def test_energy_error_is_the_integrators_h2_and_meets_1e6(free_engine, ten_cycles):
-    """One cycle at 2°, 1° (the first cycle of the ten-cycle run) and 0.5°: the error
+    """One cycle at 2°, 1° and 0.5° (the first cycle of the ten-cycle run): the error
     falls like h² (midpoint rule), and from 0.5° it is below the issue's 1e-6."""
     system, omega = free_engine
-    e1 = ten_cycles[1][:721].max()
+    e05 = ten_cycles[1][:1441].max()
     e2 = _run(system, omega, 2.0, 1)[1].max()
-    e05 = _run(system, omega, 0.5, 1)[1].max()
+    e1 = _run(system, omega, 1.0, 1)[1].max()
     assert 3.5 < e2 / e1 < 4.5
     assert 3.5 < e1 / e05 < 4.5
     assert e05 < 1e-6
