@@ -38,10 +38,12 @@ from typing import Any
 
 import numpy as np
 
+from vengine import units
 from vengine.errors import VengineError, VengineFileError, VengineInputError
 from vengine.units import to_si
 
-RPM = 30.0 / math.pi  # (rad/s) -> rpm
+RPM = units.RPM_PER_RAD_S  # (rad/s) -> rpm
+
 MAX_POINTS = 10_000
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
@@ -105,7 +107,7 @@ def parse_speeds(spec: str, name: str = "--speeds") -> list[float]:
                   for v, u in _with_units([p for p in text.split(",")], name, spec)]
     for w in speeds:
         if not (math.isfinite(w) and w > 0.0):
-            raise VengineInputError(f"{name} = {spec!r}: speed {w * RPM:g} rpm must be > 0")
+            raise VengineInputError(f"{name} = {spec!r}: speed {units.rpm(w):g} rpm must be > 0")
     rpms = [rpm(w) for w in speeds]
     dup = sorted({r for r in rpms if rpms.count(r) > 1})
     if dup:
@@ -116,7 +118,7 @@ def parse_speeds(spec: str, name: str = "--speeds") -> list[float]:
 
 def rpm(speed_rad_s: float) -> float:
     """A speed in rpm, rounded to 1e-6 rpm (the ``speed`` coordinate of a sweep)."""
-    return round(float(speed_rad_s) * RPM, 6)
+    return round(units.rpm(speed_rad_s), 6)
 
 
 def part_name(speed_rpm: float) -> str:

@@ -6,6 +6,7 @@ pint and converts it; a bare number (or a string holding only a number) is taken
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import pint
@@ -18,6 +19,14 @@ def registry() -> pint.UnitRegistry:
     ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
     ureg.define("rev = revolution")  # as engine people write it: rev/s, rev/min
     return ureg
+
+
+RPM_PER_RAD_S = 30.0 / math.pi  # a speed in rad/s times this is the speed in rpm
+
+
+def rpm(speed_rad_s: float) -> float:
+    """A rotation speed in rpm from rad/s (SI inside, rpm where engineers read it)."""
+    return float(speed_rad_s) * RPM_PER_RAD_S
 
 
 def to_si(value: str | float | int, unit: str, name: str = "value") -> float:

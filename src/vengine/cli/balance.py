@@ -40,7 +40,7 @@ def balance(
     from vengine.analysis.balancing import model_balancing
     from vengine.engine.balancing import peak_magnitude
     from vengine.model.engine import load_engine
-    from vengine.units import to_si
+    from vengine.units import rpm, to_si
 
     m = load_engine(model)
     omega = m.run.speed if speed is None else to_si(speed, "rad/s", "--speed")
@@ -50,7 +50,7 @@ def balance(
         from vengine.report.figures import balancing_polar_figure
 
         fig = balancing_polar_figure(res, title=f"{m.name}: free forces and moments at "
-                                                f"{omega * 30 / np.pi:.0f} rpm")
+                                                f"{rpm(omega):.0f} rpm")
         with atomic_path(plot) as tmp:
             fig.savefig(tmp, format="png", dpi=120)
     rows = []
@@ -60,10 +60,10 @@ def balance(
                      "moment_peak_Nm": peak_magnitude(mo),
                      "force_amplitude_N": np.abs(f), "moment_amplitude_Nm": np.abs(mo)})
     if json:
-        print_json({"model": m.name, "speed_rpm": omega * 30 / np.pi,
+        print_json({"model": m.name, "speed_rpm": rpm(omega),
                     "reference_point_m": list(res.reference), "orders": rows})
         return
-    typer.echo(f"{m.name}: free inertia forces and moments at {omega * 30 / np.pi:.0f} rpm "
+    typer.echo(f"{m.name}: free inertia forces and moments at {rpm(omega):.0f} rpm "
                f"(engine frame, moments about {tuple(round(v, 4) for v in res.reference)} m)")
     typer.echo(f"{'order':>6} {'force peak [N]':>16} {'moment peak [N m]':>18}")
     for r in rows:

@@ -13,13 +13,13 @@ def report_speed(text: str | None) -> float | None:
     """``--speed`` of the report as rpm (e.g. "2200rpm" or "2200")."""
     if text is None:
         return None
-    from vengine.units import to_si
+    from vengine.units import rpm, to_si
 
     t = text.strip()
     try:
         return float(t)
     except ValueError:
-        return float(to_si(t, "rad/s", "--speed")) * 30.0 / 3.141592653589793
+        return rpm(to_si(t, "rad/s", "--speed"))
 
 
 @user_errors

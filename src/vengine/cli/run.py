@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import typer
 
 from vengine.cli.common import print_json, user_errors
-from vengine.units import to_si
+from vengine.units import rpm, to_si
 
 
 def _model(path: Path, speed: str | None):
@@ -75,7 +76,7 @@ def run(
     m = _model(model, speed)
     engine = build_engine(m)
     n = cycles or m.run.cycles
-    step_deg = None if step is None else float(to_si(step, "rad", "--step") * 57.29577951308232)
+    step_deg = None if step is None else math.degrees(to_si(step, "rad", "--step"))
     cols = (TextColumn("[bold]{task.description}"), BarColumn(),
             TextColumn("cycle {task.fields[cycle]}/{task.fields[n]}"),
             TextColumn("{task.fields[angle]:6.1f} deg"),
@@ -129,7 +130,7 @@ def _run_up(model: Path, spec: str, rate: str, step: str | None, out: Path) -> N
     a = abs(a) if w1 > w0 else -abs(a)
     m = _model(model, None)
     engine = build_engine(m, rotation=SpeedProgram(w0, a))
-    step_deg = None if step is None else float(to_si(step, "rad", "--step") * 57.29577951308232)
+    step_deg = None if step is None else math.degrees(to_si(step, "rad", "--step"))
     failure = None
     with Progress() as bar:
         task = bar.add_task("run-up", total=1.0)
@@ -138,9 +139,9 @@ def _run_up(model: Path, spec: str, rate: str, step: str | None, out: Path) -> N
                             progress=lambda k, n, ang, sps: bar.update(task, completed=k / n))
         except RunFailure as exc:
             res, failure = exc.partial, exc
-    path = _write(engine, res, out, failure, speed_rpm=0.5 * (w0 + w1) * 30 / 3.141592653589793,
+    path = _write(engine, res, out, failure, speed_rpm=rpm(0.5 * (w0 + w1)),
                   keep_all=True)
-    typer.echo(f"run-up {w0 * 30 / 3.14159265:.0f} -> {w1 * 30 / 3.14159265:.0f} rpm in "
+    typer.echo(f"run-up {rpm(w0):.0f} -> {rpm(w1):.0f} rpm in "
                f"{res.time[-1] if len(res.time) else 0:.2f} s simulated, wall "
                f"{res.wall_time:.1f} s; results: {path}")
     if failure is not None:
@@ -163,7 +164,7 @@ def _sweep(model: Path, spec: str, cycles: int | None, step: str | None, out: Pa
     from vengine.sweep import parse_speeds, parts_folder, run_sweep
 
     ws = parse_speeds(spec, "--speeds")
-    step_deg = None if step is None else float(to_si(step, "rad", "--step") * 57.29577951308232)
+    step_deg = None if step is None else math.degrees(to_si(step, "rad", "--step"))
     cols = (TextColumn("[bold]speed sweep"), BarColumn(), MofNCompleteColumn(),
             TextColumn("running {task.fields[running]}, failed {task.fields[failed]}"),
             TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
@@ -202,13 +203,13 @@ def _write(engine, res, out: Path, failure, speed_rpm: float | None = None,
 
     m = engine.model
     cycle_deg = 720.0 if m.cylinders.strokes == 4 else 360.0
-    rpm = m.run.speed * 30 / 3.141592653589793 if speed_rpm is None else speed_rpm
+    speed = rpm(m.run.speed) if speed_rpm is None else speed_rpm
     # a steady run's kept cycle(s) start at crank angle 0, as in a sweep; a run-up keeps
     # its own angles (its time history is the result)
     angles = res.crank_angle_deg if keep_all else cycle_reduced_angles(res.crank_angle_deg,
                                                                         cycle_deg)
     ds = from_samples(angles, res.time, res.channels, engine.kinds,
-                      rpm, model_hash=m.model_hash,
+                      speed, model_hash=m.model_hash,
                       solver_settings=res.settings, cycle_deg=cycle_deg,
                       wall_time_s=res.wall_time, converged=res.converged, cycles=res.cycles,
                       error="" if failure is None else str(failure),

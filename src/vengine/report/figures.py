@@ -18,6 +18,7 @@ from vengine.analysis.balancing import BalanceResult
 from vengine.analysis.campbell import natural_frequencies as _nat_freqs
 from vengine.analysis.orders import select_channel
 from vengine.errors import VengineInputError
+from vengine.units import rpm
 
 
 def _figure(size: tuple[float, float] = (8.0, 5.0)) -> Figure:
@@ -121,7 +122,7 @@ def balancing_polar_figure(result: BalanceResult, title: str | None = None) -> F
         ax.set_title(what)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.15, -0.2))
-    fig.suptitle(title or f"balancing at {result.omega * 30 / np.pi:.0f} rpm "
+    fig.suptitle(title or f"balancing at {rpm(result.omega):.0f} rpm "
                  "(phasor Re(v e^{ikθ}), engine frame)")
     return fig
 

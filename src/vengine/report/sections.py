@@ -22,8 +22,9 @@ from matplotlib.figure import Figure as MplFigure
 
 from vengine.errors import VengineInputError
 from vengine.report.plotting import Plot, Trace, layout, plotly_values, to_matplotlib, to_plotly
+from vengine.units import RPM_PER_RAD_S
 
-RPM = 30.0 / np.pi  # rad/s → rpm
+RPM = RPM_PER_RAD_S  # rad/s → rpm
 
 
 @dataclass
